@@ -1,0 +1,18 @@
+include(GoogleTest)
+
+# carenav_test(<name> SOURCES <files> LIBS <targets>) — one GoogleTest executable.
+function(carenav_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main carenav_warnings)
+  target_compile_definitions(${name} PRIVATE
+    CARENAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CARENAV_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+endfunction()
+
+foreach(dir core rt hal estimation planning integration)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
