@@ -1,6 +1,10 @@
 # rt: the only module that knows threads, clocks, queues and scheduling (DESIGN §1).
 set(RT_PRIMITIVE_SOURCES
   # --- runtime primitives (clocks, loop, queues, mailboxes, thread settings, histograms) ---
+  src/clock.cpp
+  src/histogram.cpp
+  src/periodic_loop.cpp
+  src/thread_settings.cpp
 )
 set(RT_CONTROLLER_SOURCES
   # --- controller assembly, configuration loading, reports ---
