@@ -1,0 +1,52 @@
+#pragma once
+// The controller assembly (DESIGN §1, §3): builds the stages from a validated
+// configuration, wires them with queues and mailboxes, and runs them either on
+// their own threads against the monotonic clock, or under the deterministic
+// scheduler against a virtual clock.
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "carenav/rt/controller_config.hpp"
+#include "carenav/rt/run_result.hpp"
+#include "carenav/rt/scheduler.hpp"
+
+namespace carenav::rt {
+
+struct RunOptions {
+  bool realtime = false;                 ///< threads + wall clock; otherwise deterministic and as fast as possible
+  const std::atomic<bool>* stop = nullptr;   ///< set by a signal handler to stop cleanly
+  std::function<void(const std::string&)> log;  ///< status lines (real-time mode prints one a second)
+  StageObserver* observer = nullptr;     ///< deterministic mode: hooks around each stage tick (tests)
+};
+
+class Controller {
+ public:
+  /// Loads the map and builds everything; every allocation of the run happens
+  /// here. Throws ConfigError (start or goal not in free space, unreachable goal,
+  /// bad map or trajectory file). Not real-time safe.
+  explicit Controller(const ControllerConfig& cfg);
+  ~Controller();
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
+
+  /// Runs until the mission ends, duration_s passes, a collision (if configured)
+  /// or a stop request. Call once.
+  RunResult run(const RunOptions& options);
+
+  const ControllerConfig& config() const { return cfg_; }
+  const OccupancyGrid& map() const;
+
+ private:
+  struct Parts;
+  void run_deterministic(const RunOptions& options);
+  void run_threads(const RunOptions& options, RunResult& result);
+  RunResult collect(const RunOptions& options, double wall_s);
+  bool check_end(TimeNs now);
+
+  ControllerConfig cfg_;
+  std::unique_ptr<Parts> parts_;
+};
+
+}  // namespace carenav::rt

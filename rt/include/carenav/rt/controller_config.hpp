@@ -1,0 +1,65 @@
+#pragma once
+// The whole controller's configuration: plain structs with defaults, filled from
+// YAML by config_loader and validated as one (DESIGN §5, §6).
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "carenav/core/pose.hpp"
+#include "carenav/core/validation.hpp"
+#include "carenav/estimation/estimation_pipeline.hpp"
+#include "carenav/hal/sim/world.hpp"
+#include "carenav/planning/planner.hpp"
+#include "carenav/rt/thread_settings.hpp"
+
+namespace carenav::rt {
+
+/// Timing and safety of the runtime (DESIGN §3).
+struct RuntimeConfig {
+  double planner_rate_hz = 10.0;       ///< fixed planner loop
+  double drive_rate_hz = 100.0;        ///< actuation / command watchdog (the CAN thread's rate)
+  double physics_rate_hz = 100.0;      ///< simulator integration step
+  double wheel_state_rate_hz = 100.0;  ///< encoder feedback rate
+  int max_consecutive_overruns = 3;    ///< planner overruns in a row → safe stop
+  double command_timeout_periods = 2.0;  ///< planner command older than this many periods → ramp to zero
+  double stale_laser_periods = 3.0;      ///< laser older than this many scan periods → zero velocity
+  double ramp_decel_v = 1.0;           ///< m/s², deceleration used when ramping to zero
+  double ramp_decel_w = 3.0;           ///< rad/s²
+  ProcessSettings process;
+  ThreadSettings planner_thread{"cn-planner", 0, {}};
+  ThreadSettings estimation_thread{"cn-estimation", 0, {}};
+  ThreadSettings drive_thread{"cn-drive", 0, {}};
+  ThreadSettings sim_thread{"cn-sim", 0, {}};
+
+  void validate(Validator& v) const;
+};
+
+/// One navigation goal in the map frame.
+struct Goal {
+  double x = 0.0;  ///< m
+  double y = 0.0;  ///< m
+};
+
+struct ControllerConfig {
+  std::filesystem::path source;  ///< the YAML file this came from (for messages)
+  std::string mode = "sim";      ///< "sim": embedded simulator (the only backend until the HAL issue)
+  std::uint64_t seed = 1;
+  double duration_s = 120.0;     ///< simulated (or wall, in real time) seconds before the run ends
+  std::filesystem::path map;     ///< ROS map_server YAML, resolved against the config's folder
+  Pose2 start;                   ///< initial pose of the robot in map
+  std::vector<Goal> goals;       ///< visited in order
+  bool patrol = false;           ///< loop over goals until duration_s ends
+  bool stop_on_collision = true; ///< end the run at the first collision
+  bool write_png = true;         ///< picture next to the summary
+
+  hal::sim::WorldConfig world;
+  estimation::EstimationConfig estimation;
+  planning::PlannerConfig planner;
+  RuntimeConfig runtime;
+
+  /// Checks every field and the cross-field rules (wheel speeds vs. velocity limits, …).
+  void validate(Validator& v) const;
+};
+
+}  // namespace carenav::rt

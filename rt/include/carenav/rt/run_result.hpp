@@ -1,0 +1,49 @@
+#pragma once
+// What a run produced, for the JSON summary, the human report and the tests.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "carenav/hal/sim/world.hpp"
+#include "carenav/rt/stages/planner_stage.hpp"
+#include "carenav/rt/stages/sim_devices_stage.hpp"
+
+namespace carenav::rt {
+
+struct Percentiles {
+  double p50_ms = 0.0, p90_ms = 0.0, p99_ms = 0.0, max_ms = 0.0;
+  std::uint64_t count = 0;
+};
+Percentiles percentiles_of(const LatencyHistogram& h);
+
+struct RunResult {
+  Outcome outcome = Outcome::Running;
+  bool realtime = false;
+  std::uint64_t seed = 0;
+  std::string config_file;
+  double sim_time_s = 0.0;       ///< controller time at the end
+  double wall_time_s = 0.0;
+  double time_to_goal_s = -1.0;  ///< -1 if the (last) goal was not reached
+  double path_length_m = 0.0;
+  double min_person_distance_m = 0.0;  ///< body to footprint; +inf encoded as -1 when nobody was met
+  std::uint64_t goals_reached = 0;
+  std::vector<hal::sim::CollisionEvent> collisions;
+  Percentiles planner_cycle;
+  Percentiles planner_wakeup;    ///< real-time mode only
+  std::uint64_t planner_cycles = 0;
+  std::uint64_t planner_overruns = 0;
+  std::uint64_t planner_skipped_slots = 0;
+  std::uint64_t drops_scans = 0, drops_wheel_states = 0, drops_fixes = 0;
+  std::uint64_t watchdog_trips = 0;
+  std::uint64_t stale_cycles = 0;
+  std::uint64_t fallback_cycles = 0;
+  std::uint64_t replans = 0;
+  std::uint64_t rejected_scans = 0, rejected_wheel_states = 0, rejected_fixes = 0;
+  std::uint64_t command_hash = 0;
+  std::string rt_settings;       ///< what the real-time settings achieved
+  SimRecording recording;        ///< ground truth for the picture
+  std::vector<Goal> goals;
+  Pose2 start;
+};
+
+}  // namespace carenav::rt

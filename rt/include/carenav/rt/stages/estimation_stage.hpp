@@ -1,0 +1,34 @@
+#pragma once
+// Drains the HAL queues into the estimation pipeline and publishes a snapshot for
+// the planner after every folded scan (DESIGN §1: driven by laser scans).
+#include <cstdint>
+
+#include "carenav/estimation/estimation_pipeline.hpp"
+#include "carenav/rt/stage.hpp"
+#include "carenav/rt/wiring.hpp"
+
+namespace carenav::rt {
+
+class EstimationStage final : public Stage {
+ public:
+  EstimationStage(estimation::EstimationPipeline& pipeline, Wiring& wiring, const LaserScan& scan_prototype);  // allocates
+  const char* name() const override { return "estimation"; }
+  /// Real-time safe: copies into preallocated buffers only.
+  void tick(TimeNs now) override;
+
+  struct Stats {
+    std::uint64_t scans = 0, wheel_states = 0, fixes = 0, snapshots = 0;
+    std::uint64_t rejected_scans = 0, rejected_wheel_states = 0, rejected_fixes = 0;
+  };
+  const Stats& stats() const { return stats_; }
+
+ private:
+  estimation::EstimationPipeline& pipeline_;
+  Wiring& wiring_;
+  LaserScan scan_;
+  WheelState wheel_;
+  LocalisationFix fix_;
+  Stats stats_;
+};
+
+}  // namespace carenav::rt

@@ -1,0 +1,65 @@
+#pragma once
+// The simulated robot as the controller sees it: drives that take wheel commands
+// and report encoders, a laser, and a localisation source. One tick advances the
+// physics to `now` and emits every sample that fell due.
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include "carenav/hal/sim/world.hpp"
+#include "carenav/rt/stage.hpp"
+#include "carenav/rt/wiring.hpp"
+
+namespace carenav::rt {
+
+struct SimDevicesConfig {
+  TimeNs laser_period = 25'000'000;
+  TimeNs wheel_period = 10'000'000;
+  TimeNs fix_period = 100'000'000;
+  TimeNs record_period = 100'000'000;  ///< trajectory samples for the report
+  std::size_t max_record_samples = 20000;
+};
+
+/// What the simulator recorded for the report (ground truth, not used by the controller).
+struct SimRecording {
+  std::vector<Pose2> robot;                          ///< true robot pose every record_period
+  std::vector<std::vector<Eigen::Vector2d>> people;  ///< per person, positions while active
+  std::vector<TimeNs> times;
+  double path_length = 0.0;                          ///< m, true pose, integrated every tick
+  TimeNs stride = 0;                                 ///< current record period (doubles when full)
+};
+
+class SimDevicesStage final : public Stage {
+ public:
+  SimDevicesStage(hal::sim::SimWorld& world, Wiring& wiring, const SimDevicesConfig& cfg);  // allocates
+  const char* name() const override { return "sim-devices"; }
+  void tick(TimeNs now) override;
+
+  const SimRecording& recording() const { return rec_; }
+  std::uint64_t scans_emitted() const { return scans_; }
+  /// Collisions so far; safe to read from any thread.
+  std::uint64_t collisions() const { return collisions_.load(std::memory_order_acquire); }
+  /// A small progress sample for the main thread's status line.
+  struct Progress {
+    TimeNs t = 0;
+    Pose2 X_map_base;
+    Twist2 twist;
+  };
+  Mailbox<Progress>& progress() { return progress_; }
+
+ private:
+  void record(TimeNs now);
+
+  hal::sim::SimWorld& world_;
+  Wiring& wiring_;
+  SimDevicesConfig cfg_;
+  LaserScan scan_;
+  TimeNs next_laser_ = 0, next_wheel_ = 0, next_fix_ = 0, next_record_ = 0;
+  std::uint64_t scans_ = 0;
+  std::atomic<std::uint64_t> collisions_{0};
+  Mailbox<Progress> progress_;
+  Pose2 last_pose_;
+  SimRecording rec_;
+};
+
+}  // namespace carenav::rt

@@ -1,0 +1,35 @@
+#pragma once
+// The queues and mailboxes that connect the stages (DESIGN §1). Capacities are
+// compile-time; element buffers are sized from the configuration through the
+// prototypes given at construction, so no push or publish allocates.
+#include "carenav/core/diff_drive.hpp"
+#include "carenav/core/samples.hpp"
+#include "carenav/estimation/world_snapshot.hpp"
+#include "carenav/rt/doorbell.hpp"
+#include "carenav/rt/mailbox.hpp"
+#include "carenav/rt/spsc_queue.hpp"
+
+namespace carenav::rt {
+
+/// A wheel command as the actuation stage hands it to the drives.
+struct WheelCommand {
+  TimeNs stamp = 0;
+  WheelSpeeds speeds;
+};
+
+struct Wiring {
+  Wiring(const LaserScan& scan_prototype, const estimation::WorldSnapshot& snapshot_prototype)
+      : scans(scan_prototype), snapshot(snapshot_prototype) {}
+
+  SpscQueue<LaserScan, 8> scans;               ///< HAL laser → estimation (0.2 s at 40 Hz)
+  SpscQueue<WheelState, 64> wheel_states;      ///< HAL drives → estimation
+  SpscQueue<LocalisationFix, 16> fixes;        ///< localisation → estimation
+  Doorbell estimation_bell;                    ///< rung after any push above
+  Mailbox<estimation::WorldSnapshot> snapshot; ///< estimation → planner
+  Mailbox<VelocityCommand> command;            ///< planner → actuation
+  Mailbox<WheelCommand> wheel_command;         ///< actuation → drives (simulated wheels here)
+
+  std::uint64_t total_drops() const { return scans.drops() + wheel_states.drops() + fixes.drops(); }
+};
+
+}  // namespace carenav::rt

@@ -1,0 +1,289 @@
+#include "carenav/rt/config_loader.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <yaml-cpp/yaml.h>
+
+#include "yaml_reader.hpp"
+
+namespace carenav::rt {
+namespace {
+
+using detail::YamlMap;
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+Pose2 read_pose(YamlMap m) {
+  Pose2 p;
+  m.require("x", p.x);
+  m.require("y", p.y);
+  double yaw_deg = 0.0;
+  m.get("yaw_deg", yaw_deg);
+  p.yaw = wrap_angle(yaw_deg * kDegToRad);
+  m.finish();
+  return p;
+}
+
+Eigen::Vector2d read_point(YamlMap& parent, const YAML::Node& n, const std::string& key) {
+  const auto v = parent.numbers(n, key, 2);
+  return {v[0], v[1]};
+}
+
+void read_footprint(YamlMap m, Footprint& f) {
+  m.get("radius", f.radius);
+  f.polygon.clear();
+  for (const auto& n : m.sequence("polygon")) f.polygon.push_back(read_point(m, n, "polygon"));
+  if (!f.polygon.empty()) {
+    if (f.polygon.size() < 3) m.fail("polygon", std::to_string(f.polygon.size()) + " points", "needs at least 3 points");
+    f.update_circumscribed();
+  }
+  m.finish();
+}
+
+void read_robot(YamlMap m, hal::sim::RobotConfig& r) {
+  {
+    YamlMap w = m.child("wheels");
+    w.get("wheel_radius", r.wheels.wheel_radius);
+    w.get("track_width", r.wheels.track_width);
+    w.finish();
+  }
+  m.get("max_wheel_speed", r.max_wheel_speed);
+  m.get("max_wheel_accel", r.max_wheel_accel);
+  m.get("encoder_noise", r.encoder_noise);
+  read_footprint(m.child("footprint"), r.footprint);
+  m.finish();
+}
+
+void read_laser(YamlMap m, hal::sim::LaserModelConfig& l) {
+  m.get("beams", l.beams);
+  m.get("fov_deg", l.fov_deg);
+  m.get("range_min", l.range_min);
+  m.get("range_max", l.range_max);
+  m.get("rate_hz", l.rate_hz);
+  m.get("noise_sigma", l.noise_sigma);
+  m.get("dropout_probability", l.dropout_probability);
+  if (m.has("mount")) l.X_base_laser = read_pose(m.child("mount"));
+  else (void)m.child("mount");
+  m.finish();
+}
+
+void read_localisation(YamlMap m, hal::sim::LocalisationNoiseConfig& c) {
+  m.get("rate_hz", c.rate_hz);
+  m.get("sigma_xy", c.sigma_xy);
+  m.get("sigma_yaw", c.sigma_yaw);
+  m.finish();
+}
+
+void read_walker(YamlMap m, hal::sim::WalkerConfig& w) {
+  for (const auto& n : m.sequence("waypoints")) w.waypoints.push_back(read_point(m, n, "waypoints"));
+  if (w.waypoints.empty()) m.fail("waypoints", "(none)", "needs at least one [x, y] point");
+  m.get("speed", w.speed);
+  m.get("start_delay_s", w.start_delay_s);
+  // A single number pauses at every waypoint; a list gives one pause per waypoint.
+  if (m.is_sequence("pause_s")) {
+    for (const auto& n : m.sequence("pause_s")) w.pause_s.push_back(m.scalar<double>(n, "pause_s"));
+  } else if (m.has("pause_s")) {
+    double p = 0.0;
+    m.get("pause_s", p);
+    w.pause_s = {p};
+  }
+  m.get("loop", w.loop);
+  m.get("radius", w.radius);
+  m.finish();
+}
+
+void read_replay(YamlMap& m, hal::sim::ReplayConfig& r, const std::filesystem::path& base) {
+  std::string file;
+  m.require("file", file);
+  r.file = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : base / file;
+  double rot_deg = 0.0;
+  m.get("rotation_deg", rot_deg);
+  r.rotation_rad = rot_deg * kDegToRad;
+  if (m.has("translation")) {
+    const auto seq = m.sequence("translation");
+    if (seq.size() != 2) m.fail("translation", std::to_string(seq.size()) + " values", "must be [x, y]");
+    r.translation = {m.scalar<double>(seq[0], "translation"), m.scalar<double>(seq[1], "translation")};
+  }
+  m.get("time_offset_s", r.time_offset_s);
+  m.get("time_start_s", r.time_start_s);
+  for (const auto& n : m.sequence("ids")) r.ids.push_back(m.scalar<int>(n, "ids"));
+  m.get("radius", r.radius);
+  m.finish();
+}
+
+void read_people(YamlMap m, hal::sim::WorldConfig& w, const std::filesystem::path& base) {
+  const auto walkers = m.sequence("walkers");
+  for (std::size_t i = 0; i < walkers.size(); ++i) {
+    hal::sim::WalkerConfig c;
+    read_walker(m.element(walkers[i], "walkers", i), c);
+    w.walkers.push_back(std::move(c));
+  }
+  const auto replays = m.sequence("replays");
+  for (std::size_t i = 0; i < replays.size(); ++i) {
+    hal::sim::ReplayConfig c;
+    YamlMap e = m.element(replays[i], "replays", i);
+    read_replay(e, c, base);
+    w.replays.push_back(std::move(c));
+  }
+  m.get("max_people", w.max_people);
+  m.finish();
+}
+
+void read_estimation(YamlMap m, estimation::EstimationConfig& e) {
+  {
+    YamlMap o = m.child("odometry");
+    o.get("alpha_trans", e.odometry.alpha_trans);
+    o.get("alpha_rot", e.odometry.alpha_rot);
+    o.finish();
+  }
+  {
+    YamlMap p = m.child("pose");
+    p.get("initial_sigma_xy", e.pose.initial_sigma_xy);
+    p.get("initial_sigma_yaw", e.pose.initial_sigma_yaw);
+    p.get("max_fix_age_s", e.pose.max_fix_age_s);
+    p.finish();
+  }
+  {
+    YamlMap c = m.child("costmap");
+    c.get("size_x", e.costmap.size_x);
+    c.get("size_y", e.costmap.size_y);
+    c.get("resolution", e.costmap.resolution);
+    c.get("obstacle_range", e.costmap.obstacle_range);
+    c.get("raytrace_range", e.costmap.raytrace_range);
+    c.get("clear_on_no_return", e.costmap.clear_on_no_return);
+    c.get("inflation_radius", e.costmap.inflation_radius);
+    c.get("cost_scaling", e.costmap.cost_scaling);
+    c.get("max_distance", e.costmap.max_distance);
+    c.finish();
+  }
+  m.finish();
+}
+
+void read_planner(YamlMap m, planning::PlannerConfig& p) {
+  {
+    YamlMap g = m.child("global");
+    g.get("lookahead", p.global.lookahead);
+    g.get("blocked_cycles_to_replan", p.global.blocked_cycles_to_replan);
+    g.get("clearance_distance", p.global.nf.clearance_distance);
+    g.get("clearance_weight", p.global.nf.clearance_weight);
+    g.get("unknown_is_free", p.global.nf.unknown_is_free);
+    g.finish();
+  }
+  {
+    YamlMap d = m.child("dwa");
+    auto& c = p.dwa;
+    d.get("nv", c.nv);
+    d.get("nw", c.nw);
+    d.get("horizon_s", c.horizon_s);
+    d.get("dt_s", c.dt_s);
+    d.get("v_min", c.v_min);
+    d.get("v_max", c.v_max);
+    d.get("w_max", c.w_max);
+    d.get("acc_v", c.acc_v);
+    d.get("acc_w", c.acc_w);
+    d.get("goal_tolerance", c.goal_tolerance);
+    d.get("stuck_distance", c.stuck_distance);
+    d.get("stuck_time_s", c.stuck_time_s);
+    d.get("weight_progress", c.weight_progress);
+    d.get("weight_speed", c.weight_speed);
+    d.get("weight_heading", c.weight_heading);
+    d.get("weight_clearance", c.weight_clearance);
+    d.get("clearance_saturation", c.clearance_saturation);
+    d.finish();
+  }
+  m.finish();
+}
+
+void read_thread(YamlMap m, ThreadSettings& t) {
+  m.get("priority", t.priority);
+  t.cpus.clear();
+  for (const auto& n : m.sequence("cpus")) t.cpus.push_back(m.scalar<int>(n, "cpus"));
+  m.finish();
+}
+
+void read_runtime(YamlMap m, RuntimeConfig& r) {
+  m.get("planner_rate_hz", r.planner_rate_hz);
+  m.get("drive_rate_hz", r.drive_rate_hz);
+  m.get("physics_rate_hz", r.physics_rate_hz);
+  m.get("wheel_state_rate_hz", r.wheel_state_rate_hz);
+  m.get("max_consecutive_overruns", r.max_consecutive_overruns);
+  m.get("command_timeout_periods", r.command_timeout_periods);
+  m.get("stale_laser_periods", r.stale_laser_periods);
+  m.get("ramp_decel_v", r.ramp_decel_v);
+  m.get("ramp_decel_w", r.ramp_decel_w);
+  m.get("lock_memory", r.process.lock_memory);
+  YamlMap threads = m.child("threads");
+  read_thread(threads.child("planner"), r.planner_thread);
+  read_thread(threads.child("estimation"), r.estimation_thread);
+  read_thread(threads.child("drive"), r.drive_thread);
+  read_thread(threads.child("sim"), r.sim_thread);
+  threads.finish();
+  m.finish();
+}
+
+/// Values that several modules must agree on come from one key each.
+void propagate_shared(ControllerConfig& c) {
+  c.estimation.odometry.wheels = c.world.robot.wheels;
+  c.estimation.X_base_laser = c.world.laser.X_base_laser;
+  c.estimation.max_people = c.world.max_people;
+  c.planner.footprint = c.world.robot.footprint;
+  c.planner.global.nf.robot_radius = c.world.robot.footprint.inscribed_radius();
+  c.estimation.costmap.inscribed_radius = c.world.robot.footprint.inscribed_radius();
+  c.planner.dwa.control_period_s = 1.0 / c.runtime.planner_rate_hz;
+}
+
+}  // namespace
+
+ControllerConfig load_controller_config(const std::filesystem::path& file) {
+  const std::string name = file.string();
+  if (!std::filesystem::exists(file)) throw ConfigError(name + ": file not found");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(name);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(name + ": cannot read: " + e.what());
+  }
+  const std::filesystem::path base = std::filesystem::absolute(file).parent_path();
+
+  ControllerConfig c;
+  c.source = file;
+  YamlMap m(root, "", name);
+  m.get("mode", c.mode);
+  m.get("seed", c.seed);
+  m.get("duration_s", c.duration_s);
+  std::string map;
+  m.require("map", map);
+  c.map = std::filesystem::path(map).is_absolute() ? std::filesystem::path(map) : base / map;
+  c.start = read_pose(m.child("start"));
+  const auto goals = m.sequence("goals");
+  for (std::size_t i = 0; i < goals.size(); ++i) {
+    YamlMap g = m.element(goals[i], "goals", i);
+    Goal goal;
+    g.require("x", goal.x);
+    g.require("y", goal.y);
+    g.finish();
+    c.goals.push_back(goal);
+  }
+  m.get("patrol", c.patrol);
+  m.get("stop_on_collision", c.stop_on_collision);
+  m.get("write_png", c.write_png);
+  read_robot(m.child("robot"), c.world.robot);
+  read_laser(m.child("laser"), c.world.laser);
+  read_localisation(m.child("localisation"), c.world.localisation);
+  read_people(m.child("people"), c.world, base);
+  read_estimation(m.child("estimation"), c.estimation);
+  read_planner(m.child("planner"), c.planner);
+  read_runtime(m.child("runtime"), c.runtime);
+  m.finish();
+
+  propagate_shared(c);
+  Validator v;
+  c.validate(v);
+  throw_if_invalid(v, name);
+  return c;
+}
+
+}  // namespace carenav::rt

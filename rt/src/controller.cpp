@@ -1,0 +1,284 @@
+#include "carenav/rt/controller.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+#include <thread>
+
+#include "carenav/hal/map/map_file.hpp"
+#include "carenav/rt/periodic_loop.hpp"
+#include "carenav/rt/stages/drive_stage.hpp"
+#include "carenav/rt/stages/estimation_stage.hpp"
+
+namespace carenav::rt {
+namespace {
+
+std::string describe_point(double x, double y) {
+  std::ostringstream os;
+  os << "(" << x << ", " << y << ")";
+  return os.str();
+}
+
+/// Throws ConfigError unless (x, y) is a free cell of the map.
+void require_free(const OccupancyGrid& map, double x, double y, const std::string& key, const std::string& map_name) {
+  const Eigen::Vector2i c = map.geometry.cell(x, y);
+  if (!map.geometry.contains(c.x(), c.y())) {
+    throw ConfigError(key + " = " + describe_point(x, y) + ": must lie inside map " + map_name);
+  }
+  const auto v = map.at(c.x(), c.y());
+  if (v != kCellFree) {
+    throw ConfigError(key + " = " + describe_point(x, y) + ": must lie in free space of map " + map_name + " (the cell is " +
+                      (v == kCellUnknown ? "unknown" : "occupied") + ")");
+  }
+}
+
+TimeNs gcd_period(std::initializer_list<TimeNs> periods) {
+  TimeNs g = 0;
+  for (TimeNs p : periods) g = std::gcd(g, p);
+  // Rates that share no common millisecond grid fall back to a 1 ms tick; the
+  // device stage then emits each sample at the first tick after it falls due.
+  return g >= kNsPerMillisecond ? g : kNsPerMillisecond;
+}
+
+}  // namespace
+
+struct Controller::Parts {
+  explicit Parts(const ControllerConfig& c)
+      : map(hal::load_map_server(c.map)),
+        world(map, c.world, c.start, c.seed),
+        pipeline(c.estimation),
+        planner(map, c.planner),
+        wiring(world.make_scan_prototype(), pipeline.make_snapshot_prototype()) {}
+
+  OccupancyGrid map;
+  hal::sim::SimWorld world;
+  estimation::EstimationPipeline pipeline;
+  planning::Planner planner;
+  Wiring wiring;
+  TimeNs device_period = 0;
+  std::unique_ptr<SimDevicesStage> devices;
+  std::unique_ptr<EstimationStage> estimation;
+  std::unique_ptr<PlannerStage> planning;
+  std::unique_ptr<DriveStage> drive;
+  VirtualClock virtual_clock;
+  LoopStats planner_loop{};
+  LatencyHistogram planner_wakeup;
+  std::string rt_settings = "not requested (deterministic simulation)";
+  TimeNs end_time = 0;
+};
+
+Controller::Controller(const ControllerConfig& cfg) : cfg_(cfg) {
+  parts_ = std::make_unique<Parts>(cfg_);
+  Parts& p = *parts_;
+  const std::string map_name = cfg_.map.string();
+  require_free(p.map, cfg_.start.x, cfg_.start.y, "start", map_name);
+  for (std::size_t i = 0; i < cfg_.goals.size(); ++i) {
+    require_free(p.map, cfg_.goals[i].x, cfg_.goals[i].y, "goals[" + std::to_string(i) + "]", map_name);
+  }
+  p.pipeline.set_initial_pose(cfg_.start);
+
+  const auto& rtc = cfg_.runtime;
+  SimDevicesConfig dev;
+  dev.laser_period = hz_to_period(cfg_.world.laser.rate_hz);
+  dev.wheel_period = hz_to_period(rtc.wheel_state_rate_hz);
+  dev.fix_period = hz_to_period(cfg_.world.localisation.rate_hz);
+  p.device_period = gcd_period({dev.laser_period, dev.wheel_period, dev.fix_period, hz_to_period(rtc.physics_rate_hz)});
+  p.devices = std::make_unique<SimDevicesStage>(p.world, p.wiring, dev);
+  p.estimation = std::make_unique<EstimationStage>(p.pipeline, p.wiring, p.world.make_scan_prototype());
+
+  PlannerStageConfig pc;
+  pc.goals = cfg_.goals;
+  pc.patrol = cfg_.patrol;
+  pc.period = hz_to_period(rtc.planner_rate_hz);
+  pc.stale_laser_after = static_cast<TimeNs>(rtc.stale_laser_periods * static_cast<double>(dev.laser_period));
+  p.planning = std::make_unique<PlannerStage>(p.planner, p.wiring, pc);
+
+  DriveStageConfig dc;
+  dc.wheels = cfg_.world.robot.wheels;
+  dc.period = hz_to_period(rtc.drive_rate_hz);
+  dc.command_timeout = static_cast<TimeNs>(rtc.command_timeout_periods * static_cast<double>(pc.period));
+  dc.decel_v = rtc.ramp_decel_v;
+  dc.decel_w = rtc.ramp_decel_w;
+  p.drive = std::make_unique<DriveStage>(p.wiring, dc);
+  p.end_time = from_seconds(cfg_.duration_s);
+}
+
+Controller::~Controller() = default;
+
+const OccupancyGrid& Controller::map() const { return parts_->map; }
+
+bool Controller::check_end(TimeNs now) {
+  Parts& p = *parts_;
+  if (cfg_.stop_on_collision && p.devices->collisions() > 0) p.planning->finish(Outcome::Collision, now);
+  if (now >= p.end_time) p.planning->finish(cfg_.patrol ? Outcome::PatrolDone : Outcome::Timeout, now);
+  return p.planning->outcome() != Outcome::Running;
+}
+
+void Controller::run_deterministic(const RunOptions& options) {
+  Parts& p = *parts_;
+  DeterministicScheduler s(p.virtual_clock);
+  // Fixed order per instant: devices (physics catch-up, then HAL samples) →
+  // estimation → planner → drive; the drives' command reaches the physics at the
+  // next device tick (DESIGN §3).
+  s.add(*p.devices, p.device_period);
+  s.add(*p.estimation, 0);
+  s.add(*p.planning, hz_to_period(cfg_.runtime.planner_rate_hz));
+  s.add(*p.drive, hz_to_period(cfg_.runtime.drive_rate_hz));
+  s.run_until(
+      p.end_time, [&] { return check_end(p.virtual_clock.now()) || (options.stop && options.stop->load()); },
+      options.observer);
+  if (options.stop && options.stop->load()) p.planning->finish(Outcome::Stopped, p.virtual_clock.now());
+  check_end(p.virtual_clock.now());
+}
+
+void Controller::run_threads(const RunOptions& options, RunResult& result) {
+  Parts& p = *parts_;
+  const auto& rtc = cfg_.runtime;
+  MonotonicClock clock;
+  std::string first_refusal;  // written by the reporter under its own lock, at start-up only
+  RtSettingsReporter reporter([&](std::string_view m) {
+    if (first_refusal.empty()) first_refusal = m;
+    if (options.log) options.log(std::string(m));
+  });
+  reporter.report(apply_process_settings(rtc.process));
+  std::atomic<bool> stop{false};
+  const TimeNs t0 = clock.now() + 20 * kNsPerMillisecond;  // every loop starts on the same grid
+  auto ctl_now = [&] { return clock.now() - t0; };
+
+  auto periodic = [&](const ThreadSettings& ts, TimeNs period, Stage& stage, bool is_planner) {
+    return std::thread([&, period, is_planner] {
+      reporter.report(apply_thread_settings(ts));
+      PeriodicLoopConfig lc;
+      lc.period = period;
+      lc.max_consecutive_overruns = rtc.max_consecutive_overruns;
+      PeriodicLoop loop(clock, lc);
+      loop.start(t0);
+      while (!stop.load(std::memory_order_acquire)) {
+        const TimeNs deadline = loop.wait_next();
+        stage.tick(deadline - t0);
+        if (loop.end_cycle() && is_planner) {
+          p.drive->latch_safe_stop();
+          p.planning->finish(Outcome::SafeStop, deadline - t0);
+        }
+      }
+      if (is_planner) {
+        p.planner_loop = loop.stats();
+        p.planner_wakeup.merge(loop.wakeup_latency());
+      }
+    });
+  };
+
+  std::thread estimation([&] {
+    reporter.report(apply_thread_settings(rtc.estimation_thread));
+    while (!stop.load(std::memory_order_acquire)) {
+      const std::uint32_t seen = p.wiring.estimation_bell.sequence();
+      p.estimation->tick(ctl_now());
+      p.wiring.estimation_bell.wait(seen, 50 * kNsPerMillisecond);
+    }
+  });
+  std::thread sim = periodic(rtc.sim_thread, p.device_period, *p.devices, false);
+  std::thread planner = periodic(rtc.planner_thread, hz_to_period(rtc.planner_rate_hz), *p.planning, true);
+  std::thread drive = periodic(rtc.drive_thread, hz_to_period(rtc.drive_rate_hz), *p.drive, false);
+
+  // Main thread: end conditions, stop requests and one status line a second.
+  TimeNs next_status = 0;
+  TimeNs ended_at = -1;
+  while (true) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const TimeNs now = ctl_now();
+    if (options.stop && options.stop->load()) p.planning->finish(Outcome::Stopped, now);
+    const bool ended = check_end(now);
+    if (ended && ended_at < 0) ended_at = now;
+    if (options.log && now >= next_status) {
+      auto& mb = p.devices->progress();
+      mb.fetch();
+      const auto& pr = mb.read();
+      std::ostringstream os;
+      os.setf(std::ios::fixed);
+      os.precision(2);
+      os << "t=" << to_seconds(now) << " s  pose=(" << pr.X_map_base.x << ", " << pr.X_map_base.y << ")  v="
+         << pr.twist.v << " m/s  goal " << p.planning->goal_index() + 1 << "/" << cfg_.goals.size()
+         << "  status=" << planning::to_string(p.planning->last_result().status);
+      options.log(os.str());
+      next_status = now + kNsPerSecond;
+    }
+    // After the end, keep the loops running briefly so the wheels ramp to zero.
+    if (ended && now - ended_at > 300 * kNsPerMillisecond) break;
+  }
+  stop.store(true, std::memory_order_release);
+  p.wiring.estimation_bell.ring();
+  sim.join();
+  planner.join();
+  drive.join();
+  estimation.join();
+  reporter.print_summary();
+  p.rt_settings = reporter.refusals() == 0
+                      ? "all requested settings granted"
+                      : std::to_string(reporter.refusals()) + " refused (" + first_refusal + ")";
+  result.realtime = true;
+}
+
+RunResult Controller::run(const RunOptions& options) {
+  const auto w0 = std::chrono::steady_clock::now();
+  RunResult r;
+  if (options.realtime) run_threads(options, r);
+  else run_deterministic(options);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  RunResult out = collect(options, wall);
+  out.realtime = r.realtime;
+  return out;
+}
+
+RunResult Controller::collect(const RunOptions& options, double wall_s) {
+  Parts& p = *parts_;
+  RunResult r;
+  r.realtime = options.realtime;
+  r.seed = cfg_.seed;
+  r.config_file = cfg_.source.string();
+  r.outcome = p.planning->outcome();
+  r.sim_time_s = to_seconds(p.planning->outcome_time());
+  r.wall_time_s = wall_s;
+  if (r.outcome == Outcome::Goal) r.time_to_goal_s = r.sim_time_s;
+  r.recording = p.devices->recording();
+  r.path_length_m = r.recording.path_length;
+  const double md = p.world.min_person_distance();
+  r.min_person_distance_m = std::isfinite(md) ? md : -1.0;
+  r.goals_reached = p.planning->stats().goals_reached;
+  const auto cols = p.world.collisions();
+  r.collisions.assign(cols.begin(), cols.end());
+  r.planner_cycle = percentiles_of(p.planning->cycle_time());
+  r.planner_wakeup = percentiles_of(p.planner_wakeup);
+  r.planner_cycles = p.planning->stats().cycles;
+  r.planner_overruns = p.planner_loop.overruns;
+  r.planner_skipped_slots = p.planner_loop.skipped_slots;
+  r.drops_scans = p.wiring.scans.drops();
+  r.drops_wheel_states = p.wiring.wheel_states.drops();
+  r.drops_fixes = p.wiring.fixes.drops();
+  r.watchdog_trips = p.drive->watchdog_trips();
+  r.stale_cycles = p.planning->stats().stale_cycles;
+  r.fallback_cycles = p.planning->stats().fallback_cycles;
+  r.replans = p.planner.global().replans();
+  const auto& es = p.estimation->stats();
+  r.rejected_scans = es.rejected_scans;
+  r.rejected_wheel_states = es.rejected_wheel_states;
+  r.rejected_fixes = es.rejected_fixes;
+  r.command_hash = p.planning->command_hash();
+  r.rt_settings = p.rt_settings;
+  r.goals = cfg_.goals;
+  r.start = cfg_.start;
+  return r;
+}
+
+Percentiles percentiles_of(const LatencyHistogram& h) {
+  Percentiles p;
+  p.count = h.count();
+  if (p.count == 0) return p;
+  p.p50_ms = static_cast<double>(h.percentile(0.5)) * 1e-6;
+  p.p90_ms = static_cast<double>(h.percentile(0.9)) * 1e-6;
+  p.p99_ms = static_cast<double>(h.percentile(0.99)) * 1e-6;
+  p.max_ms = static_cast<double>(h.max()) * 1e-6;
+  return p;
+}
+
+}  // namespace carenav::rt

@@ -1,0 +1,59 @@
+#include "carenav/rt/controller_config.hpp"
+
+#include <string>
+
+namespace carenav::rt {
+
+void RuntimeConfig::validate(Validator& v) const {
+  v.check(planner_rate_hz > 0.0 && planner_rate_hz <= 100.0, "planner_rate_hz", planner_rate_hz, "must be in (0, 100] Hz");
+  v.check(drive_rate_hz >= planner_rate_hz && drive_rate_hz <= 1000.0, "drive_rate_hz", drive_rate_hz,
+          "must be in [planner_rate_hz, 1000] Hz");
+  v.check(physics_rate_hz >= planner_rate_hz && physics_rate_hz <= 10000.0, "physics_rate_hz", physics_rate_hz,
+          "must be in [planner_rate_hz, 10000] Hz");
+  v.check(wheel_state_rate_hz > 0.0 && wheel_state_rate_hz <= physics_rate_hz, "wheel_state_rate_hz",
+          wheel_state_rate_hz, "must be in (0, physics_rate_hz] Hz");
+  v.check(max_consecutive_overruns >= 1, "max_consecutive_overruns", max_consecutive_overruns, "must be >= 1");
+  v.check(command_timeout_periods >= 1.0, "command_timeout_periods", command_timeout_periods, "must be >= 1");
+  v.check(stale_laser_periods >= 1.0, "stale_laser_periods", stale_laser_periods, "must be >= 1");
+  v.check(ramp_decel_v > 0.0, "ramp_decel_v", ramp_decel_v, "must be > 0 m/s²");
+  v.check(ramp_decel_w > 0.0, "ramp_decel_w", ramp_decel_w, "must be > 0 rad/s²");
+  v.nested("threads.planner", planner_thread);
+  v.nested("threads.estimation", estimation_thread);
+  v.nested("threads.drive", drive_thread);
+  v.nested("threads.sim", sim_thread);
+}
+
+void ControllerConfig::validate(Validator& v) const {
+  v.check(mode == "sim", "mode", mode, "must be \"sim\" (the hardware backend lands with the HAL issue)");
+  v.check(duration_s > 0.0 && duration_s <= 7.0 * 24.0 * 3600.0, "duration_s", duration_s, "must be in (0, 604800] s");
+  v.check(!goals.empty(), "goals", goals.size(), "must list at least one goal");
+  v.check(!patrol || goals.size() >= 1, "patrol", patrol, "needs at least one goal");
+  v.nested("robot", world.robot);
+  v.nested("laser", world.laser);
+  v.nested("localisation", world.localisation);
+  for (std::size_t i = 0; i < world.walkers.size(); ++i) v.nested("people.walkers[" + std::to_string(i) + "]", world.walkers[i]);
+  for (std::size_t i = 0; i < world.replays.size(); ++i) v.nested("people.replays[" + std::to_string(i) + "]", world.replays[i]);
+  v.check(world.max_people >= static_cast<int>(world.walkers.size()), "people.max_people", world.max_people,
+          "must be >= the number of walkers (" + std::to_string(world.walkers.size()) + ")");
+  v.nested("estimation", estimation);
+  v.nested("planner", planner);
+  v.nested("runtime", runtime);
+
+  // Cross-field rules: the planner may only ask for what the wheels can give.
+  const auto& wh = world.robot.wheels;
+  if (wh.wheel_radius > 0.0) {
+    const double wheel_for_v = planner.dwa.v_max / wh.wheel_radius;
+    v.check(wheel_for_v <= world.robot.max_wheel_speed, "planner.dwa.v_max", planner.dwa.v_max,
+            "needs " + std::to_string(wheel_for_v) + " rad/s at the wheels, above robot.max_wheel_speed");
+    const double wheel_for_w = planner.dwa.w_max * 0.5 * wh.track_width / wh.wheel_radius;
+    v.check(wheel_for_w <= world.robot.max_wheel_speed, "planner.dwa.w_max", planner.dwa.w_max,
+            "needs " + std::to_string(wheel_for_w) + " rad/s at the wheels, above robot.max_wheel_speed");
+  }
+  const double scan_period = world.laser.rate_hz > 0.0 ? 1.0 / world.laser.rate_hz : 0.0;
+  v.check(scan_period * runtime.stale_laser_periods < 1.0, "runtime.stale_laser_periods", runtime.stale_laser_periods,
+          "times the scan period must stay under 1 s");
+  v.check(estimation.costmap.size_x >= 2.0 * planner.global.lookahead, "estimation.costmap.size_x",
+          estimation.costmap.size_x, "must be at least twice planner.global.lookahead");
+}
+
+}  // namespace carenav::rt

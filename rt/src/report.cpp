@@ -1,0 +1,161 @@
+#include "carenav/rt/report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace carenav::rt {
+namespace {
+
+nlohmann::ordered_json percentiles_json(const Percentiles& p) {
+  return {{"count", p.count}, {"p50_ms", p.p50_ms}, {"p90_ms", p.p90_ms}, {"p99_ms", p.p99_ms}, {"max_ms", p.max_ms}};
+}
+
+}  // namespace
+
+std::string hex64(std::uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+std::string summary_json(const RunResult& r) {
+  nlohmann::ordered_json j;
+  j["outcome"] = to_string(r.outcome);
+  j["mode"] = r.realtime ? "realtime" : "fast";
+  j["config"] = r.config_file;
+  j["seed"] = r.seed;
+  j["sim_time_s"] = r.sim_time_s;
+  j["wall_time_s"] = r.wall_time_s;
+  j["realtime_factor"] = r.wall_time_s > 0.0 ? r.sim_time_s / r.wall_time_s : 0.0;
+  j["time_to_goal_s"] = r.time_to_goal_s >= 0.0 ? nlohmann::ordered_json(r.time_to_goal_s) : nlohmann::ordered_json();
+  j["goals_reached"] = r.goals_reached;
+  j["path_length_m"] = r.path_length_m;
+  j["min_person_distance_m"] =
+      r.min_person_distance_m >= 0.0 ? nlohmann::ordered_json(r.min_person_distance_m) : nlohmann::ordered_json();
+  auto cols = nlohmann::ordered_json::array();
+  for (const auto& c : r.collisions) {
+    cols.push_back({{"t_s", to_seconds(c.t)},
+                    {"kind", c.kind == hal::sim::CollisionKind::Wall ? "wall" : "person"},
+                    {"person_id", c.person_id},
+                    {"x", c.X_map_base.x},
+                    {"y", c.X_map_base.y}});
+  }
+  j["collisions"] = cols;
+  j["planner"] = {{"cycles", r.planner_cycles},
+                  {"cycle_time", percentiles_json(r.planner_cycle)},
+                  {"wakeup_latency", percentiles_json(r.planner_wakeup)},
+                  {"overruns", r.planner_overruns},
+                  {"skipped_slots", r.planner_skipped_slots},
+                  {"stale_sensing_cycles", r.stale_cycles},
+                  {"fallback_cycles", r.fallback_cycles},
+                  {"replans", r.replans}};
+  j["queue_drops"] = {{"scans", r.drops_scans}, {"wheel_states", r.drops_wheel_states}, {"fixes", r.drops_fixes}};
+  j["rejected_inputs"] = {
+      {"scans", r.rejected_scans}, {"wheel_states", r.rejected_wheel_states}, {"fixes", r.rejected_fixes}};
+  j["watchdog_trips"] = r.watchdog_trips;
+  j["realtime_settings"] = r.rt_settings;
+  j["command_stream_hash"] = hex64(r.command_hash);
+  return j.dump(2) + "\n";
+}
+
+void print_report(const RunResult& r, std::ostream& os) {
+  char line[256];
+  os << "carenav: " << to_string(r.outcome);
+  if (r.time_to_goal_s >= 0.0) {
+    std::snprintf(line, sizeof line, " after %.1f s", r.time_to_goal_s);
+    os << line;
+  }
+  os << " (" << (r.realtime ? "real time" : "fast, deterministic") << ", seed " << r.seed << ")\n";
+  std::snprintf(line, sizeof line, "  path %.2f m, %llu goal(s) reached, %zu collision(s)", r.path_length_m,
+                static_cast<unsigned long long>(r.goals_reached), r.collisions.size());
+  os << line;
+  if (r.min_person_distance_m >= 0.0) {
+    std::snprintf(line, sizeof line, ", closest person %.2f m", r.min_person_distance_m);
+    os << line;
+  }
+  os << "\n";
+  std::snprintf(line, sizeof line, "  planner: %llu cycles, compute p50 %.3f ms p99 %.3f ms max %.3f ms, %llu overruns\n",
+                static_cast<unsigned long long>(r.planner_cycles), r.planner_cycle.p50_ms, r.planner_cycle.p99_ms,
+                r.planner_cycle.max_ms, static_cast<unsigned long long>(r.planner_overruns));
+  os << line;
+  if (r.realtime) {
+    std::snprintf(line, sizeof line, "  planner wake-up latency p50 %.3f ms p99 %.3f ms max %.3f ms\n",
+                  r.planner_wakeup.p50_ms, r.planner_wakeup.p99_ms, r.planner_wakeup.max_ms);
+    os << line;
+  }
+  std::snprintf(line, sizeof line, "  queue drops: scans %llu, wheel states %llu, fixes %llu; watchdog trips %llu\n",
+                static_cast<unsigned long long>(r.drops_scans), static_cast<unsigned long long>(r.drops_wheel_states),
+                static_cast<unsigned long long>(r.drops_fixes), static_cast<unsigned long long>(r.watchdog_trips));
+  os << line;
+  std::snprintf(line, sizeof line, "  simulated %.1f s in %.2f s wall (%.0fx); command stream hash %s\n", r.sim_time_s,
+                r.wall_time_s, r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0, hex64(r.command_hash).c_str());
+  os << line;
+}
+
+bool write_run_png(const RunResult& r, const OccupancyGrid& map, const std::filesystem::path& png, std::string& error) {
+  const GridGeometry& g = map.geometry;
+  // Upscale small maps so that paths stay legible; top image row = largest y.
+  const int scale = std::max(1, 1200 / std::max(g.width, g.height));
+  cv::Mat img(g.height * scale, g.width * scale, CV_8UC3);
+  for (int cy = 0; cy < g.height; ++cy) {
+    for (int cx = 0; cx < g.width; ++cx) {
+      const auto v = map.at(cx, cy);
+      const cv::Vec3b c = v == kCellFree ? cv::Vec3b(250, 250, 250) : v == kCellOccupied ? cv::Vec3b(40, 40, 40)
+                                                                                          : cv::Vec3b(190, 190, 190);
+      const cv::Rect cell(cx * scale, (g.height - 1 - cy) * scale, scale, scale);
+      img(cell).setTo(c);
+    }
+  }
+  auto px = [&](double x, double y) {
+    return cv::Point(static_cast<int>((x - g.origin_x) / g.resolution * scale),
+                     static_cast<int>((g.size_y() - (y - g.origin_y)) / g.resolution * scale));
+  };
+  const int thick = std::max(1, scale);
+  // People: one muted colour each, from a fixed palette (deterministic).
+  static const cv::Scalar palette[] = {{60, 140, 230}, {80, 180, 80}, {200, 120, 60}, {170, 90, 190},
+                                       {60, 190, 190}, {120, 120, 220}, {90, 160, 140}, {200, 160, 90}};
+  for (std::size_t i = 0; i < r.recording.people.size(); ++i) {
+    const auto& path = r.recording.people[i];
+    const cv::Scalar col = palette[i % std::size(palette)];
+    for (std::size_t k = 1; k < path.size(); ++k) {
+      cv::line(img, px(path[k - 1].x(), path[k - 1].y()), px(path[k].x(), path[k].y()), col, thick, cv::LINE_AA);
+    }
+  }
+  const auto& robot = r.recording.robot;
+  for (std::size_t k = 1; k < robot.size(); ++k) {
+    cv::line(img, px(robot[k - 1].x, robot[k - 1].y), px(robot[k].x, robot[k].y), cv::Scalar(200, 60, 20), 2 * thick,
+             cv::LINE_AA);
+  }
+  const int mark = 6 * thick;
+  cv::circle(img, px(r.start.x, r.start.y), mark, cv::Scalar(200, 60, 20), thick, cv::LINE_AA);
+  for (const auto& goal : r.goals) {
+    const cv::Point c = px(goal.x, goal.y);
+    cv::drawMarker(img, c, cv::Scalar(30, 160, 30), cv::MARKER_STAR, 3 * mark, thick, cv::LINE_AA);
+  }
+  for (const auto& c : r.collisions) {
+    cv::drawMarker(img, px(c.X_map_base.x, c.X_map_base.y), cv::Scalar(0, 0, 230), cv::MARKER_TILTED_CROSS, 3 * mark,
+                   2 * thick, cv::LINE_AA);
+  }
+  char caption[200];
+  std::snprintf(caption, sizeof caption, "carenav  %s  %.1f s  path %.1f m  seed %llu", to_string(r.outcome), r.sim_time_s,
+                r.path_length_m, static_cast<unsigned long long>(r.seed));
+  cv::putText(img, caption, cv::Point(8, 8 + 14 * thick), cv::FONT_HERSHEY_SIMPLEX, 0.5 * thick, cv::Scalar(0, 0, 0),
+              thick, cv::LINE_AA);
+  try {
+    if (!cv::imwrite(png.string(), img)) {
+      error = "cannot write " + png.string();
+      return false;
+    }
+  } catch (const cv::Exception& e) {
+    error = "cannot write " + png.string() + ": " + e.what();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace carenav::rt

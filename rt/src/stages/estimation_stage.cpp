@@ -1,0 +1,31 @@
+#include "carenav/rt/stages/estimation_stage.hpp"
+
+namespace carenav::rt {
+
+EstimationStage::EstimationStage(estimation::EstimationPipeline& pipeline, Wiring& wiring, const LaserScan& scan_prototype)
+    : pipeline_(pipeline), wiring_(wiring), scan_(scan_prototype) {}
+
+void EstimationStage::tick(TimeNs /*now*/) {
+  // Odometry and fixes first so that a scan is folded at the newest pose.
+  while (wiring_.wheel_states.pop(wheel_)) {
+    ++stats_.wheel_states;
+    if (!pipeline_.on_wheel_state(wheel_)) ++stats_.rejected_wheel_states;
+  }
+  while (wiring_.fixes.pop(fix_)) {
+    ++stats_.fixes;
+    if (!pipeline_.on_fix(fix_)) ++stats_.rejected_fixes;
+  }
+  bool folded = false;
+  while (wiring_.scans.pop(scan_)) {
+    ++stats_.scans;
+    if (pipeline_.on_scan(scan_)) folded = true;
+    else ++stats_.rejected_scans;
+  }
+  if (!folded) return;
+  estimation::WorldSnapshot& out = wiring_.snapshot.write_buffer();
+  pipeline_.snapshot(out);
+  wiring_.snapshot.publish();
+  ++stats_.snapshots;
+}
+
+}  // namespace carenav::rt

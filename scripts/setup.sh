@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs exactly the Debian 12 packages that carenav's build, tests and
+# evaluations need. Idempotent: when everything is present it changes nothing.
+# Used by scripts/run-demo.sh, scripts/run-tests.sh and .ci/run.
+set -euo pipefail
+
+packages=(
+  g++ cmake ninja-build pkgconf git   # toolchain and build
+  libeigen3-dev                       # linear algebra (core, estimation, planning)
+  libopencv-dev                       # distance transforms, image I/O for maps and PNG reports
+  libyaml-cpp-dev                     # configuration and map_server YAML
+  libboost-dev                        # header-only utilities (lock-free building blocks)
+  nlohmann-json3-dev                  # JSON summaries
+  libccd-dev                          # convex collision tests (planning, later issues)
+  libgtest-dev libgmock-dev           # unit and integration tests
+  libbenchmark-dev                    # microbenchmarks
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "setup: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "setup: done"

@@ -1,0 +1,13 @@
+# The controller assembly is needed for these; skip while it is not built.
+if(NOT TARGET carenav)
+  return()
+endif()
+set(CARENAV_IT_LIBS carenav::rt)
+carenav_test(test_navigation SOURCES test_navigation.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)
+carenav_test(test_determinism SOURCES test_determinism.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)
+carenav_test(test_allocation SOURCES test_allocation.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)
+carenav_test(test_config_errors SOURCES test_config_errors.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)
+carenav_test(test_cli SOURCES test_cli.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)
+target_compile_definitions(test_cli PRIVATE CARENAV_BIN="$<TARGET_FILE:carenav>")
+add_dependencies(test_cli carenav)
+carenav_test(test_realtime SOURCES test_realtime.cpp LIBS ${CARENAV_IT_LIBS} LABELS "integration;realtime;stress")

@@ -1,0 +1,115 @@
+// Every configuration error names the file, the key path (or line), the value and
+// the rule, and is raised before anything starts.
+#include <gtest/gtest.h>
+
+#include "carenav/rt/config_loader.hpp"
+#include "carenav/rt/controller.hpp"
+#include "scenario_util.hpp"
+
+namespace carenav {
+namespace {
+
+using testing::TempDir;
+
+constexpr const char* kValid =
+    "map: map.yaml\n"
+    "start: {x: 1.5, y: 1.5}\n"
+    "goals: [{x: 8.0, y: 1.5}]\n";
+
+class ConfigErrors : public ::testing::Test {
+ protected:
+  ConfigErrors() : dir_("cfgerr") { hal::save_map_server(testing::walled_box(10.0, 3.0), dir_.path() / "map.yaml"); }
+
+  /// Loads (and builds, so map and trajectory errors surface) a config; returns the error text.
+  std::string error_of(const std::string& yaml) {
+    const auto file = testing::write_text(dir_.path() / "c.yaml", yaml);
+    try {
+      rt::Controller c(rt::load_controller_config(file));
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  TempDir dir_;
+};
+
+void expect_contains(const std::string& text, const std::string& part) {
+  EXPECT_NE(text.find(part), std::string::npos) << "message: " << text << "\nexpected to contain: " << part;
+}
+
+TEST_F(ConfigErrors, ValidConfigLoads) { EXPECT_EQ(error_of(kValid), ""); }
+
+TEST_F(ConfigErrors, UnknownTopLevelKey) {
+  const auto m = error_of(std::string(kValid) + "sped: 3\n");
+  expect_contains(m, "c.yaml:4: sped = sped: unknown key");
+}
+
+TEST_F(ConfigErrors, UnknownNestedKey) {
+  const auto m = error_of(std::string(kValid) + "planner:\n  dwa:\n    nvv: 3\n");
+  expect_contains(m, "planner.dwa.nvv");
+  expect_contains(m, "unknown key");
+}
+
+TEST_F(ConfigErrors, WrongType) {
+  const auto m = error_of(std::string(kValid) + "duration_s: soon\n");
+  expect_contains(m, "c.yaml:4: duration_s = soon: must be a number");
+}
+
+TEST_F(ConfigErrors, WrongTypeForBool) {
+  const auto m = error_of(std::string(kValid) + "patrol: maybe\n");
+  expect_contains(m, "patrol = maybe: must be true or false");
+}
+
+TEST_F(ConfigErrors, ValueOutOfRange) {
+  const auto m = error_of(std::string(kValid) + "laser:\n  beams: 1\n");
+  expect_contains(m, "laser.beams = 1");
+}
+
+TEST_F(ConfigErrors, CrossFieldRuleNamesBothKeys) {
+  const auto m = error_of(std::string(kValid) + "planner:\n  dwa:\n    v_max: 5.0\n");
+  expect_contains(m, "planner.dwa.v_max = 5");
+  expect_contains(m, "robot.max_wheel_speed");
+}
+
+TEST_F(ConfigErrors, MissingRequiredKey) {
+  const auto m = error_of("start: {x: 1.5, y: 1.5}\ngoals: [{x: 8.0, y: 1.5}]\n");
+  expect_contains(m, "map = (missing): is required");
+}
+
+TEST_F(ConfigErrors, YamlSyntaxErrorHasLine) {
+  const auto m = error_of(std::string(kValid) + "robot: {footprint: [\n");
+  expect_contains(m, "YAML syntax error");
+}
+
+TEST_F(ConfigErrors, MissingMapFile) {
+  const auto m = error_of("map: nowhere.yaml\nstart: {x: 1.5, y: 1.5}\ngoals: [{x: 8.0, y: 1.5}]\n");
+  expect_contains(m, "nowhere.yaml");
+}
+
+TEST_F(ConfigErrors, CorruptMapImage) {
+  testing::write_text(dir_.path() / "bad.pgm", "P5\n10 10\n255\nshort");
+  testing::write_text(dir_.path() / "bad.yaml",
+                      "image: bad.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\n"
+                      "free_thresh: 0.196\n");
+  const auto m = error_of("map: bad.yaml\nstart: {x: 0.2, y: 0.2}\ngoals: [{x: 0.3, y: 0.3}]\n");
+  expect_contains(m, "bad.pgm");
+}
+
+TEST_F(ConfigErrors, BadTrajectoryRowNamesFileAndLine) {
+  testing::write_text(dir_.path() / "walk.csv", "# a comment\nt_s,id,x_m,y_m\n0.0,1,2.0,1.0\n0.4,1,abc,1.0\n");
+  const auto m = error_of(std::string(kValid) + "people:\n  replays:\n    - {file: walk.csv}\n");
+  expect_contains(m, "walk.csv:4");
+}
+
+TEST_F(ConfigErrors, GoalOutsideMap) {
+  const auto m = error_of("map: map.yaml\nstart: {x: 1.5, y: 1.5}\ngoals: [{x: 80.0, y: 1.5}]\n");
+  expect_contains(m, "goals[0] = (80, 1.5): must lie inside map");
+}
+
+TEST_F(ConfigErrors, NoGoals) {
+  const auto m = error_of("map: map.yaml\nstart: {x: 1.5, y: 1.5}\n");
+  expect_contains(m, "goals = 0: must list at least one goal");
+}
+
+}  // namespace
+}  // namespace carenav

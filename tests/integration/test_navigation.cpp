@@ -1,0 +1,110 @@
+// End-to-end: the whole controller (simulated devices → estimation → planner →
+// drive) reaches goals in small worlds, deterministically and fast.
+#include <gtest/gtest.h>
+
+#include "carenav/rt/config_loader.hpp"
+#include "carenav/rt/controller.hpp"
+#include "scenario_util.hpp"
+
+namespace carenav {
+namespace {
+
+using testing::TempDir;
+
+rt::RunResult run_world(const TempDir& dir, const OccupancyGrid& map, const std::string& body) {
+  hal::save_map_server(map, dir.path() / "map.yaml");
+  const auto cfg_file = testing::write_text(dir.path() / "run.yaml", testing::base_config("map.yaml", body));
+  rt::Controller c(rt::load_controller_config(cfg_file));
+  return c.run({});
+}
+
+TEST(Navigation, ReachesGoalInEmptyCorridor) {
+  TempDir dir("corridor");
+  const auto r = run_world(dir, testing::walled_box(20.0, 2.6),
+                           "start: {x: 1.5, y: 1.3, yaw_deg: 0}\n"
+                           "goals: [{x: 18.0, y: 1.3}]\n"
+                           "duration_s: 60\n");
+  EXPECT_EQ(r.outcome, rt::Outcome::Goal) << rt::to_string(r.outcome);
+  EXPECT_TRUE(r.collisions.empty());
+  // 16.5 m at up to 0.8 m/s: it must not dawdle.
+  EXPECT_LT(r.time_to_goal_s, 35.0);
+  EXPECT_GT(r.path_length_m, 16.0);
+  EXPECT_LT(r.path_length_m, 18.5);
+}
+
+TEST(Navigation, LeavesRoomThroughDoorway) {
+  TempDir dir("room");
+  OccupancyGrid map = testing::walled_box(14.0, 7.0);
+  // Wall at x = 6 with a 1.0 m doorway near the top: the straight line is blocked.
+  testing::fill(map, 6.0, 0.0, 6.1, 7.0, kCellOccupied);
+  testing::fill(map, 6.0, 4.6, 6.1, 5.6, kCellFree);
+  const auto r = run_world(dir, map,
+                           "start: {x: 2.0, y: 1.5, yaw_deg: 180}\n"
+                           "goals: [{x: 11.0, y: 1.5}]\n"
+                           "duration_s: 90\n");
+  EXPECT_EQ(r.outcome, rt::Outcome::Goal) << rt::to_string(r.outcome);
+  EXPECT_TRUE(r.collisions.empty());
+  // Through the door the path is far longer than the 9 m straight line.
+  EXPECT_GT(r.path_length_m, 11.0);
+}
+
+TEST(Navigation, PassesPeopleWalkingTowardsItInCorridor) {
+  TempDir dir("people");
+  const auto r = run_world(dir, testing::walled_box(24.0, 4.0),
+                           "start: {x: 1.5, y: 2.0, yaw_deg: 0}\n"
+                           "goals: [{x: 22.0, y: 2.0}]\n"
+                           "duration_s: 90\n"
+                           "people:\n"
+                           "  walkers:\n"
+                           "    - {waypoints: [[20, 1.2], [2, 1.2]], speed: 1.0}\n"
+                           "    - {waypoints: [[14, 3.0], [2, 3.0]], speed: 0.8, start_delay_s: 3}\n"
+                           "    - {waypoints: [[10, 2.0], [10, 2.0]], speed: 0.5, pause_s: 1000}\n");
+  EXPECT_EQ(r.outcome, rt::Outcome::Goal) << rt::to_string(r.outcome);
+  EXPECT_TRUE(r.collisions.empty());
+  EXPECT_GE(r.min_person_distance_m, 0.0);
+}
+
+TEST(Navigation, PatrolVisitsGoalsUntilDurationEnds) {
+  TempDir dir("patrol");
+  const auto r = run_world(dir, testing::walled_box(12.0, 3.0),
+                           "start: {x: 1.5, y: 1.5}\n"
+                           "goals: [{x: 10.0, y: 1.5}, {x: 2.0, y: 1.5}]\n"
+                           "patrol: true\n"
+                           "duration_s: 70\n");
+  EXPECT_EQ(r.outcome, rt::Outcome::PatrolDone) << rt::to_string(r.outcome);
+  EXPECT_GE(r.goals_reached, 3u);
+  EXPECT_TRUE(r.collisions.empty());
+}
+
+TEST(Navigation, UnreachableGoalIsAConfigurationError) {
+  TempDir dir("unreachable");
+  OccupancyGrid map = testing::walled_box(10.0, 4.0);
+  testing::fill(map, 5.0, 0.0, 5.2, 4.0, kCellOccupied);  // no door
+  hal::save_map_server(map, dir.path() / "map.yaml");
+  const auto cfg = testing::write_text(dir.path() / "run.yaml",
+                                       "map: map.yaml\nstart: {x: 1.5, y: 2.0}\ngoals: [{x: 8.0, y: 2.0}]\n");
+  try {
+    rt::Controller c(rt::load_controller_config(cfg));
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("goals[0]"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Navigation, StartInsideWallIsAConfigurationError) {
+  TempDir dir("startwall");
+  hal::save_map_server(testing::walled_box(10.0, 4.0), dir.path() / "map.yaml");
+  const auto cfg = testing::write_text(dir.path() / "run.yaml",
+                                       "map: map.yaml\nstart: {x: 0.01, y: 2.0}\ngoals: [{x: 8.0, y: 2.0}]\n");
+  try {
+    rt::Controller c(rt::load_controller_config(cfg));
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("start = (0.01, 2)"), std::string::npos) << m;
+    EXPECT_NE(m.find("occupied"), std::string::npos) << m;
+  }
+}
+
+}  // namespace
+}  // namespace carenav
