@@ -1,1 +1,24 @@
-# filled by the planning module work
+# carenav_planning: navigation function, A*, global planner, DWA and its critics
+# (DESIGN §4.1, §4.2).
+
+# The planner reads only the estimation module's plain-data headers
+# (local_costmap.hpp, world_snapshot.hpp). Until estimation/CMakeLists.txt defines
+# carenav::estimation, an INTERFACE target exposes those headers; once the real
+# target exists it is used instead, with no change here.
+if(TARGET carenav::estimation)
+  set(CARENAV_PLANNING_ESTIMATION carenav::estimation)
+else()
+  add_library(carenav_estimation_headers INTERFACE)
+  target_include_directories(carenav_estimation_headers INTERFACE
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/estimation/include>)
+  target_link_libraries(carenav_estimation_headers INTERFACE carenav::core)
+  set(CARENAV_PLANNING_ESTIMATION carenav_estimation_headers)
+endif()
+
+carenav_module(planning
+  SOURCES
+    src/distance_transform.cpp
+    src/cost_grid.cpp
+    src/navigation_function.cpp
+    src/astar.cpp
+  PUBLIC_DEPS carenav::core ${CARENAV_PLANNING_ESTIMATION})

@@ -1,0 +1,7 @@
+carenav_test(test_planning
+  SOURCES
+    test_distance_transform.cpp
+    test_navigation_function.cpp
+    test_astar.cpp
+  LIBS carenav::planning
+  LABELS planning)
