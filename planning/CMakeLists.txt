@@ -21,4 +21,5 @@ carenav_module(planning
     src/cost_grid.cpp
     src/navigation_function.cpp
     src/astar.cpp
+    src/global_planner.cpp
   PUBLIC_DEPS carenav::core ${CARENAV_PLANNING_ESTIMATION})
