@@ -22,4 +22,15 @@ carenav_module(planning
     src/navigation_function.cpp
     src/astar.cpp
     src/global_planner.cpp
+    src/trajectory_batch.cpp
+    src/dynamic_window.cpp
+    src/footprint_checker.cpp
+    src/critics/critic.cpp
+    src/critics/nf_progress_critic.cpp
+    src/critics/speed_critic.cpp
+    src/critics/heading_critic.cpp
+    src/critics/clearance_critic.cpp
+    src/critics/oscillation_critic.cpp
+    src/dwa_config.cpp
+    src/dwa.cpp
   PUBLIC_DEPS carenav::core ${CARENAV_PLANNING_ESTIMATION})

@@ -4,5 +4,15 @@ carenav_test(test_planning
     test_navigation_function.cpp
     test_astar.cpp
     test_global_planner.cpp
+    test_footprint_checker.cpp
+    test_critics.cpp
+    test_dwa.cpp
+    test_planner_config.cpp
+  LIBS carenav::planning
+  LABELS planning)
+
+# Own executable: it replaces the global operator new.
+carenav_test(test_planning_no_alloc
+  SOURCES test_planning_no_alloc.cpp
   LIBS carenav::planning
   LABELS planning)

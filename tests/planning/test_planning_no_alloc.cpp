@@ -1,0 +1,104 @@
+// The per-cycle methods must not allocate (DESIGN §1): this executable replaces the global
+// operator new with a counting one and drives the planner through ordinary cycles, an
+// overlay replan, the fallbacks and a polygon footprint.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <new>
+
+#include "carenav/planning/astar.hpp"
+#include "carenav/planning/dwa.hpp"
+#include "planning_test_worlds.hpp"
+
+namespace {
+long g_allocations = 0;
+bool g_counting = false;
+}  // namespace
+
+// GCC cannot see that these operators pair malloc with free on purpose.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t n) {
+  if (g_counting) ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
+
+namespace carenav::planning {
+namespace {
+
+struct Counting {
+  Counting() {
+    g_allocations = 0;
+    g_counting = true;
+  }
+  ~Counting() { g_counting = false; }
+};
+
+void drive(Planner& planner, const Eigen::Vector2d& blob) {
+  estimation::WorldSnapshot w;
+  w.pose_valid = true;
+  w.X_map_base = {2.0, 1.6, 0.0};
+  w.costmap = test::make_costmap(w.X_map_base.translation(), 8.0);
+  test::add_lethal_disc(w.costmap, blob, 0.4);
+  test::finalise(w.costmap, 0.3);
+  std::uint64_t replans = 0;
+  long allocations = 0;
+  {
+    Counting c;
+    for (int i = 0; i < 60; ++i) {
+      const PlanResult r = planner.plan(w, i * 100 * kNsPerMillisecond);
+      w.X_map_base = integrate_twist(w.X_map_base, r.cmd, 0.1);
+      w.velocity = r.cmd;
+    }
+    w.velocity = {0.8, 0.0};  // fallbacks: nothing valid at full speed toward the blob
+    w.X_map_base = {blob.x() - 1.4, blob.y(), 0.0};
+    (void)planner.plan(w, 7 * kNsPerSecond);
+    w.pose_valid = false;
+    (void)planner.plan(w, 8 * kNsPerSecond);
+    allocations = g_allocations;
+    replans = planner.global().replans();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GT(replans, 0u);
+}
+
+TEST(NoAllocation, PlannerCyclesWithDiscFootprint) {
+  const auto map = test::corridor_map(20.0, 3.0, 0.05, 0.1);
+  Planner planner(map, PlannerConfig{});
+  ASSERT_TRUE(planner.set_goal({18.0, 1.6}));
+  drive(planner, {4.0, 1.4});
+}
+
+TEST(NoAllocation, PlannerCyclesWithPolygonFootprint) {
+  const auto map = test::corridor_map(20.0, 3.0, 0.05, 0.1);
+  PlannerConfig cfg;
+  cfg.footprint.polygon = {{0.3, -0.25}, {0.3, 0.25}, {-0.3, 0.25}, {-0.3, -0.25}};
+  cfg.footprint.update_circumscribed();
+  Planner planner(map, cfg);
+  ASSERT_TRUE(planner.set_goal({18.0, 1.6}));
+  drive(planner, {4.0, 1.4});
+}
+
+TEST(NoAllocation, GoalsAndAStar) {
+  const auto map = test::corridor_map(20.0, 3.0, 0.05, 0.1);
+  Planner planner(map, PlannerConfig{});
+  NavigationFunction nf(map, NavigationFunctionConfig{});
+  AStar astar(nf);
+  std::vector<Eigen::Vector2d> path(5000);
+  long allocations = 0;
+  {
+    Counting c;
+    (void)planner.set_goal({18.0, 1.6});
+    (void)nf.compute({10.0, 2.0});
+    (void)astar.plan({1.0, 1.0}, {18.0, 2.0}, path);
+    allocations = g_allocations;
+  }
+  EXPECT_EQ(allocations, 0);
+}
+
+}  // namespace
+}  // namespace carenav::planning
