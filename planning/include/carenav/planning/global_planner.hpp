@@ -30,7 +30,7 @@ class GlobalPlanner {
 
   /// Computes the NF for the goal on the static map; false if the goal cell is outside the
   /// map or not traversable (the previous goal is then dropped). No allocation; time bounded
-  /// by the map size (a full wavefront: ~35 ms for 1000 × 1000 cells, ~5 ms for 800 × 400): call it when a goal
+  /// by the map size (a full wavefront: ~35 ms for 1000 × 1000 cells, ~6 ms for 800 × 400): call it when a goal
   /// arrives, not every cycle.
   bool set_goal(const Eigen::Vector2d& goal_map);
   /// Drops the goal. Real-time safe.

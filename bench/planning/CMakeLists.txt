@@ -1,0 +1,5 @@
+carenav_bench(bench_planning
+  SOURCES bench_planning.cpp
+  LIBS carenav::planning)
+# Shares the hand-made maps of the planning tests.
+target_include_directories(bench_planning PRIVATE ${PROJECT_SOURCE_DIR}/tests/planning)
