@@ -230,7 +230,6 @@ TEST_F(DwaCorridor, NeverDrivesIntoAWallAcrossTheCorridor) {
     const Pose2& p = loop.world.X_map_base;
     ASSERT_GE(static_cast<double>(world_cm.distance_at(p.x, p.y)), 0.3) << "cycle " << i << " status " << to_string(r.status);
     saw_stuck = saw_stuck || r.status == PlanStatus::Stuck;
-    if (getenv("DWA_TRACE")) printf("%d %s x=%.3f y=%.3f yaw=%.3f v=%.3f w=%.3f valid=%d lg=(%.2f,%.2f) d=%.2f\n", i, to_string(r.status), p.x, p.y, p.yaw, r.cmd.v, r.cmd.w, r.valid_trajectories, r.local_goal.x(), r.local_goal.y(), r.distance_to_goal);
   }
   EXPECT_LT(std::abs(loop.world.velocity.v), 0.1);  // it has come to rest in front of the wall
   EXPECT_TRUE(saw_stuck);                            // and says so after stuck_time
