@@ -1,1 +1,7 @@
-# filled by the estimation module work
+# carenav_estimation: localisation (odometry + pose fusion), obstacles (laser
+# costmap with an exact distance field), the estimation pipeline (DESIGN §4.7).
+carenav_module(estimation
+  SOURCES
+    src/localisation/wheel_odometry.cpp
+    src/localisation/pose_estimator.cpp
+  PUBLIC_DEPS carenav::core)
