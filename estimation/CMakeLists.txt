@@ -4,4 +4,6 @@ carenav_module(estimation
   SOURCES
     src/localisation/wheel_odometry.cpp
     src/localisation/pose_estimator.cpp
+    src/obstacles/distance_transform.cpp
+    src/obstacles/obstacle_layer.cpp
   PUBLIC_DEPS carenav::core)

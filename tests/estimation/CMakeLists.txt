@@ -2,4 +2,6 @@ carenav_test(test_estimation
   SOURCES
     test_wheel_odometry.cpp
     test_pose_estimator.cpp
+    test_distance_transform.cpp
+    test_obstacle_layer.cpp
   LIBS carenav::estimation)
