@@ -4,4 +4,5 @@ carenav_test(test_estimation
     test_pose_estimator.cpp
     test_distance_transform.cpp
     test_obstacle_layer.cpp
+    test_estimation_pipeline.cpp
   LIBS carenav::estimation)

@@ -1,0 +1,79 @@
+#pragma once
+// The estimation step, independent of threads and clocks: odometry + fixes → pose,
+// laser → local costmap, both → WorldSnapshot for the planner. The runtime drains
+// its queues into the on_*() methods and publishes snapshot() after each scan.
+#include <cstdint>
+
+#include "carenav/core/pose.hpp"
+#include "carenav/core/samples.hpp"
+#include "carenav/core/validation.hpp"
+#include "carenav/estimation/localisation/pose_estimator.hpp"
+#include "carenav/estimation/localisation/wheel_odometry.hpp"
+#include "carenav/estimation/obstacles/obstacle_layer.hpp"
+#include "carenav/estimation/world_snapshot.hpp"
+
+namespace carenav::estimation {
+
+struct EstimationConfig {
+  WheelOdometryConfig odometry;
+  PoseEstimatorConfig pose;
+  LocalCostmapConfig costmap;
+  Pose2 X_base_laser{0.2, 0.0, 0.0};      ///< laser mount in base_link
+  int max_people = 64;                    ///< capacity reserved in the snapshot
+  double max_scan_extrapolation_s = 0.1;  ///< s, the pose is carried to the scan stamp at most this far
+  bool clear_footprint = true;            ///< free the inscribed disc under the robot before each scan
+  void validate(Validator& v) const;      ///< nested: odometry.*, pose.*, costmap.*
+};
+
+class EstimationPipeline {
+ public:
+  /// Validates (throws ConfigError listing every issue) and allocates. Not real-time safe.
+  explicit EstimationPipeline(const EstimationConfig& config);
+
+  void set_initial_pose(const Pose2& X_map_base);  ///< real-time safe
+  [[nodiscard]] bool on_wheel_state(const WheelState& s) { return pose_.on_wheel_state(s); }  ///< real-time safe
+  [[nodiscard]] bool on_fix(const LocalisationFix& f) { return pose_.on_fix(f); }            ///< real-time safe
+
+  /// Folds a scan into the costmap (recentre, footprint clearing, update, finalise).
+  /// The laser pose is the latest X_map_base carried to the scan stamp with the
+  /// odometry twist (|Δt| ≤ max_scan_extrapolation_s); beams are not de-skewed.
+  /// Rejects and counts: non-finite or degenerate geometry (zero increment,
+  /// range_max ≤ range_min, range_min < 0), a beam count that differs from the first
+  /// accepted scan or exceeds costmap.max_beams, a stamp not after the previous
+  /// accepted scan, no valid pose yet. Real-time safe.
+  [[nodiscard]] bool on_scan(const LaserScan& scan);
+
+  /// Fills a caller-owned snapshot shaped by make_snapshot_prototype(): no allocation.
+  /// `people` is left as the caller set it. Real-time safe.
+  void snapshot(WorldSnapshot& out) const;
+  /// Costmap buffers sized, people.reserve(max_people). Not real-time safe.
+  WorldSnapshot make_snapshot_prototype() const;
+
+  const PoseEstimator& pose() const { return pose_; }
+  const ObstacleLayer& obstacles() const { return obstacles_; }
+  const EstimationConfig& config() const { return config_; }
+
+  struct Stats {
+    std::uint64_t scans_folded = 0;
+    std::uint64_t rejected_geometry = 0;
+    std::uint64_t rejected_beam_count = 0;
+    std::uint64_t rejected_stamp = 0;
+    std::uint64_t rejected_no_pose = 0;
+  };
+  const Stats& stats() const { return stats_; }
+  std::uint64_t rejected_scans() const {
+    return stats_.rejected_geometry + stats_.rejected_beam_count + stats_.rejected_stamp + stats_.rejected_no_pose;
+  }
+
+ private:
+  EstimationConfig config_;
+  PoseEstimator pose_;
+  ObstacleLayer obstacles_;
+  std::size_t beams_ = 0;  ///< beam count of the first accepted scan (0: none yet)
+  TimeNs laser_stamp_ = 0;
+  std::uint64_t scan_seq_ = 0;
+  bool have_scan_ = false;
+  Stats stats_;
+};
+
+}  // namespace carenav::estimation

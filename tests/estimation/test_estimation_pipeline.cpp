@@ -1,0 +1,225 @@
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <new>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "carenav/estimation/estimation_pipeline.hpp"
+
+// Counts heap allocations so the real-time paths can be shown not to allocate.
+// (Replacing the global operator new affects the whole test binary; only the
+// counter's changes across a call are asserted.)
+namespace {
+std::atomic<std::uint64_t> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+// GCC pairs the replaced new with free() through inlining and warns; the pair is
+// deliberate here.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
+
+namespace carenav::estimation {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+LaserScan wall_scan(int beams, double wall_x_laser, TimeNs stamp) {
+  LaserScan s;
+  s.stamp = stamp;
+  s.angle_min = static_cast<float>(-0.75 * kPi);
+  s.angle_increment = static_cast<float>(1.5 * kPi / (beams - 1));
+  s.range_min = 0.05f;
+  s.range_max = 30.0f;
+  s.ranges.resize(static_cast<std::size_t>(beams));
+  for (std::size_t i = 0; i < s.ranges.size(); ++i) {
+    const double a = s.angle(i);
+    // A wall across the laser's x axis; beams that miss it see nothing.
+    s.ranges[i] = std::cos(a) > 0.3 ? static_cast<float>(wall_x_laser / std::cos(a))
+                                    : std::numeric_limits<float>::infinity();
+  }
+  return s;
+}
+
+EstimationConfig config() {
+  EstimationConfig c;
+  c.costmap.scans_to_clear = 1;
+  return c;
+}
+
+TEST(AllocationCounter, SeesAnAllocation) {
+  const std::uint64_t before = g_allocations.load();
+  std::vector<int> v;
+  v.reserve(10);
+  volatile int* keep = v.data();
+  (void)keep;
+  EXPECT_GT(g_allocations.load(), before);
+}
+
+TEST(EstimationPipeline, RejectsScansBeforeAPose) {
+  EstimationPipeline p(config());
+  EXPECT_FALSE(p.on_scan(wall_scan(1081, 2.0, 1)));
+  EXPECT_EQ(p.stats().rejected_no_pose, 1u);
+  p.set_initial_pose({});
+  EXPECT_TRUE(p.on_scan(wall_scan(1081, 2.0, 2)));
+  EXPECT_EQ(p.stats().scans_folded, 1u);
+}
+
+TEST(EstimationPipeline, FoldsTheScanAtTheLaserPose) {
+  EstimationPipeline p(config());  // laser 0.2 m ahead of base_link
+  p.set_initial_pose({1.0, 0.5, kPi / 2});
+  ASSERT_TRUE(p.on_scan(wall_scan(1081, 1.5, 10)));
+  // The wall is 1.5 m ahead of the laser, i.e. at y = 0.5 + 0.2 + 1.5 in the map.
+  const ObstacleLayer& o = p.obstacles();
+  EXPECT_EQ(o.occupancy_at(1.0, 2.22), Occupancy::kOccupied);
+  EXPECT_EQ(o.occupancy_at(1.0, 2.1), Occupancy::kFree);
+  EXPECT_EQ(o.occupancy_at(1.0, 2.3), Occupancy::kUnknown);
+  // The window follows the robot, and the footprint is cleared.
+  EXPECT_EQ(o.geometry().cell(1.0, 0.5), Eigen::Vector2i(80, 80));
+  EXPECT_EQ(o.occupancy_at(1.0, 0.4), Occupancy::kFree);  // behind the laser, under the robot
+}
+
+TEST(EstimationPipeline, ExtrapolatesThePoseToTheScanStamp) {
+  EstimationConfig c = config();
+  c.X_base_laser = {0.0, 0.0, 0.0};
+  c.odometry.wheels = {0.1, 0.5};
+  EstimationPipeline p(c);
+  WheelState w;
+  w.stamp = from_seconds(1.0);
+  w.left_velocity = w.right_velocity = 10.0;  // 1 m/s
+  ASSERT_TRUE(p.on_wheel_state(w));
+  p.set_initial_pose({0.025, 0.025, 0.0});
+  // The scan is 0.1 s newer than the odometry: the robot is 0.1 m further on.
+  ASSERT_TRUE(p.on_scan(wall_scan(1081, 1.5, w.stamp + from_millis(100))));
+  EXPECT_EQ(p.obstacles().occupancy_at(0.025 + 0.1 + 1.5 + 0.01, 0.025), Occupancy::kOccupied);
+  EXPECT_EQ(p.obstacles().occupancy_at(0.025 + 1.5 + 0.01, 0.025), Occupancy::kFree);
+}
+
+TEST(EstimationPipeline, RejectsABeamCountChange) {
+  EstimationPipeline p(config());
+  p.set_initial_pose({});
+  ASSERT_TRUE(p.on_scan(wall_scan(1081, 2.0, 1)));
+  EXPECT_FALSE(p.on_scan(wall_scan(1080, 2.0, 2)));
+  EXPECT_EQ(p.stats().rejected_beam_count, 1u);
+  EXPECT_TRUE(p.on_scan(wall_scan(1081, 2.0, 3)));
+  // More beams than the costmap's scratch can take is refused too.
+  EstimationConfig c = config();
+  c.costmap.max_beams = 500;
+  EstimationPipeline small(c);
+  small.set_initial_pose({});
+  EXPECT_FALSE(small.on_scan(wall_scan(1081, 2.0, 1)));
+  EXPECT_EQ(small.stats().rejected_beam_count, 1u);
+}
+
+TEST(EstimationPipeline, RejectsBadGeometryAndOldStamps) {
+  EstimationPipeline p(config());
+  p.set_initial_pose({});
+  LaserScan s = wall_scan(1081, 2.0, 100);
+  s.angle_increment = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(p.on_scan(s));
+  s = wall_scan(1081, 2.0, 100);
+  s.range_max = s.range_min;
+  EXPECT_FALSE(p.on_scan(s));
+  EXPECT_EQ(p.stats().rejected_geometry, 2u);
+  ASSERT_TRUE(p.on_scan(wall_scan(1081, 2.0, 100)));
+  EXPECT_FALSE(p.on_scan(wall_scan(1081, 2.0, 100)));  // same stamp
+  EXPECT_FALSE(p.on_scan(wall_scan(1081, 2.0, 50)));   // backwards
+  EXPECT_EQ(p.stats().rejected_stamp, 2u);
+  EXPECT_EQ(p.rejected_scans(), 4u);
+}
+
+TEST(EstimationPipeline, SnapshotFillsTheCallersBuffersWithoutAllocating) {
+  EstimationPipeline p(config());
+  WorldSnapshot snap = p.make_snapshot_prototype();
+  EXPECT_EQ(snap.people.capacity(), 64u);
+  EXPECT_EQ(snap.costmap.cost.size(), 160u * 160u);
+  snap.people.push_back(PersonEstimate{});
+  snap.people[0].id = 7;
+  const auto* cost = snap.costmap.cost.data();
+  const auto* dist = snap.costmap.distance.data();
+  const auto* people = snap.people.data();
+
+  p.set_initial_pose({0.3, 0.1, 0.2});
+  LaserScan s = wall_scan(1081, 2.0, from_seconds(2.0));
+  s.seq = 42;
+  const std::uint64_t before = g_allocations.load();
+  ASSERT_TRUE(p.on_scan(s));
+  p.snapshot(snap);
+  LocalisationFix f;
+  f.stamp = from_seconds(2.0);
+  f.X_map_base = {0.31, 0.1, 0.2};
+  EXPECT_TRUE(p.on_fix(f));
+  p.snapshot(snap);
+  EXPECT_EQ(g_allocations.load(), before) << "on_scan / on_fix / snapshot allocated";
+
+  EXPECT_EQ(snap.costmap.cost.data(), cost);
+  EXPECT_EQ(snap.costmap.distance.data(), dist);
+  EXPECT_EQ(snap.people.data(), people);
+  ASSERT_EQ(snap.people.size(), 1u);  // left as the caller set it
+  EXPECT_EQ(snap.people[0].id, 7u);
+  EXPECT_TRUE(snap.pose_valid);
+  EXPECT_EQ(snap.laser_stamp, from_seconds(2.0));
+  EXPECT_EQ(snap.stamp, from_seconds(2.0));
+  EXPECT_EQ(snap.scan_seq, 42u);
+  EXPECT_NEAR(snap.X_map_base.x, p.pose().X_map_base().x, 1e-12);
+  EXPECT_TRUE(snap.pose_cov == p.pose().covariance());
+  EXPECT_EQ(snap.costmap.cost, p.obstacles().costmap().cost);
+  EXPECT_DOUBLE_EQ(snap.costmap.geometry.origin_x, p.obstacles().geometry().origin_x);
+}
+
+TEST(EstimationPipeline, ASequenceOfScansDoesNotAllocate) {
+  EstimationPipeline p(config());
+  WorldSnapshot snap = p.make_snapshot_prototype();
+  p.set_initial_pose({});
+  WheelState w;
+  ASSERT_TRUE(p.on_wheel_state(w));
+  LaserScan s = wall_scan(1081, 2.0, 0);
+  const std::uint64_t before = g_allocations.load();
+  for (int k = 1; k <= 40; ++k) {
+    w.stamp = from_millis(25 * k);
+    w.left_position += 0.2;  // driving and turning: the window scrolls
+    w.right_position += 0.3;
+    w.left_velocity = 8.0;
+    w.right_velocity = 12.0;
+    ASSERT_TRUE(p.on_wheel_state(w));
+    s.stamp = w.stamp;
+    for (std::size_t i = 0; i < s.ranges.size(); i += 7) s.ranges[i] = static_cast<float>(1.0 + 0.01 * k);
+    ASSERT_TRUE(p.on_scan(s));
+    p.snapshot(snap);
+  }
+  EXPECT_EQ(g_allocations.load(), before);
+}
+
+TEST(EstimationConfig, ValidationNamesNestedKeys) {
+  EstimationConfig c;
+  c.costmap.resolution = 0.0;
+  c.pose.max_fix_age_s = -1.0;
+  c.max_people = -1;
+  try {
+    EstimationPipeline p(c);
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("EstimationConfig: pose.max_fix_age_s = -1: must be >= 0"), std::string::npos) << what;
+    EXPECT_NE(what.find("EstimationConfig: costmap.resolution = 0: must be > 0"), std::string::npos) << what;
+    EXPECT_NE(what.find("max_people = -1"), std::string::npos) << what;
+  }
+  Validator v;
+  EstimationConfig{}.validate(v);
+  EXPECT_TRUE(v.ok());
+}
+
+}  // namespace
+}  // namespace carenav::estimation
