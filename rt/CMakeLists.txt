@@ -9,8 +9,24 @@ set(RT_PRIMITIVE_SOURCES
 set(RT_CONTROLLER_SOURCES
   # --- controller assembly, configuration loading, reports ---
   src/version.cpp
+  src/doorbell.cpp
+  src/scheduler.cpp
+  src/yaml_reader.cpp
+  src/config_loader.cpp
+  src/controller_config.cpp
+  src/stages/sim_devices_stage.cpp
+  src/stages/estimation_stage.cpp
+  src/stages/planner_stage.cpp
+  src/stages/drive_stage.cpp
+  src/controller.cpp
+  src/report.cpp
+  src/cli.cpp
 )
 carenav_module(rt
   SOURCES ${RT_PRIMITIVE_SOURCES} ${RT_CONTROLLER_SOURCES}
-  PUBLIC_DEPS carenav::core Threads::Threads Boost::headers)
+  PUBLIC_DEPS carenav::core carenav::hal carenav::estimation carenav::planning Threads::Threads Boost::headers
+  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(carenav_rt PRIVATE CARENAV_VERSION="${PROJECT_VERSION}")
+add_executable(carenav app/main.cpp)
+target_link_libraries(carenav PRIVATE carenav::rt carenav_warnings)
+install(TARGETS carenav RUNTIME DESTINATION bin)

@@ -165,6 +165,7 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     YamlMap g = m.child("global");
     g.get("lookahead", p.global.lookahead);
     g.get("blocked_cycles_to_replan", p.global.blocked_cycles_to_replan);
+    g.get("max_path_points", p.global.max_path_points);
     g.get("clearance_distance", p.global.nf.clearance_distance);
     g.get("clearance_weight", p.global.nf.clearance_weight);
     g.get("unknown_is_free", p.global.nf.unknown_is_free);
@@ -190,6 +191,11 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     d.get("weight_heading", c.weight_heading);
     d.get("weight_clearance", c.weight_clearance);
     d.get("clearance_saturation", c.clearance_saturation);
+    d.get("weight_oscillation", c.weight_oscillation);
+    d.get("oscillation_window_s", c.oscillation_window_s);
+    d.get("oscillation_w_epsilon", c.oscillation_w_epsilon);
+    d.get("oscillation_v_epsilon", c.oscillation_v_epsilon);
+    d.get("rotate_tolerance", c.rotate_tolerance);
     d.finish();
   }
   m.finish();

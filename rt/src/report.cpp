@@ -1,5 +1,6 @@
 #include "carenav/rt/report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ostream>
@@ -111,9 +112,13 @@ bool write_run_png(const RunResult& r, const OccupancyGrid& map, const std::file
       img(cell).setTo(c);
     }
   }
+  // Points far off the map (a robot that left it, garbage) are clamped to a frame
+  // around the image so that drawing stays cheap and defined.
   auto px = [&](double x, double y) {
-    return cv::Point(static_cast<int>((x - g.origin_x) / g.resolution * scale),
-                     static_cast<int>((g.size_y() - (y - g.origin_y)) / g.resolution * scale));
+    auto clamp = [](double v, double lim) { return std::isfinite(v) ? std::clamp(v, -lim, 2.0 * lim) : -lim; };
+    const double u = clamp((x - g.origin_x) / g.resolution * scale, img.cols);
+    const double w = clamp((g.size_y() - (y - g.origin_y)) / g.resolution * scale, img.rows);
+    return cv::Point(static_cast<int>(u), static_cast<int>(w));
   };
   const int thick = std::max(1, scale);
   // People: one muted colour each, from a fixed palette (deterministic).

@@ -89,6 +89,7 @@ void PlannerStage::tick(TimeNs now) {
       publish(now, last_.cmd, last_.status);
       if (last_.status == planning::PlanStatus::GoalReached) advance_goal(now);
       else if (last_.status == planning::PlanStatus::Stuck) finish(Outcome::Stuck, now);
+      // NoPath, BadInput, Idle and NoPose command zero (the planner's own rule) and are counted.
     }
   } else {
     ++stats_.no_snapshot_cycles;

@@ -35,7 +35,7 @@ void SimDevicesStage::tick(TimeNs now) {
   }
   if (now >= next_laser_) {
     world_.scan(scan_);
-    scan_.seq = ++scans_;
+    ++scans_;
     wiring_.scans.push(scan_);
     next_laser_ += cfg_.laser_period * (1 + (now - next_laser_) / cfg_.laser_period);
     pushed = true;

@@ -9,8 +9,8 @@
 #include "carenav/core/pose.hpp"
 #include "carenav/core/validation.hpp"
 #include "carenav/estimation/estimation_pipeline.hpp"
-#include "carenav/hal/sim/world.hpp"
-#include "carenav/planning/planner.hpp"
+#include "carenav/hal/sim/sim_world.hpp"
+#include "carenav/planning/dwa.hpp"
 #include "carenav/rt/thread_settings.hpp"
 
 namespace carenav::rt {

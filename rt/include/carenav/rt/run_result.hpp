@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "carenav/hal/sim/world.hpp"
+#include "carenav/hal/sim/sim_world.hpp"
 #include "carenav/rt/stages/planner_stage.hpp"
 #include "carenav/rt/stages/sim_devices_stage.hpp"
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "carenav/planning/planner.hpp"
+#include "carenav/planning/dwa.hpp"
 #include "carenav/rt/command_hash.hpp"
 #include "carenav/rt/controller_config.hpp"
 #include "carenav/rt/histogram.hpp"
@@ -45,7 +45,7 @@ class PlannerStage final : public Stage {
     std::uint64_t no_snapshot_cycles = 0;
     std::uint64_t goals_reached = 0;
     std::uint64_t fallback_cycles = 0;   ///< rotate/stop fallbacks
-    std::uint64_t status_counts[8] = {};
+    std::uint64_t status_counts[16] = {};
   };
   const Stats& stats() const { return stats_; }
   std::uint64_t command_hash() const { return hash_.value(); }

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "carenav/hal/sim/world.hpp"
+#include "carenav/hal/sim/sim_world.hpp"
 #include "carenav/rt/stage.hpp"
 #include "carenav/rt/wiring.hpp"
 
