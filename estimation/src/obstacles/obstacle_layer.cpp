@@ -100,7 +100,6 @@ ObstacleLayer::ObstacleLayer(const LocalCostmapConfig& config)
 
   const auto beams = static_cast<std::size_t>(config_.max_beams);
   clear_cells_.assign(2 * beams + kMaxLevels, kNoInformation);
-  hit_index_.assign(beams, -1);
   cleared_list_.assign(n, 0);
   origin_cx_ = -width_ / 2;
   origin_cy_ = -height_ / 2;
@@ -246,22 +245,19 @@ int ObstacleLayer::clear_segment(double ox, double oy, double ux, double uy, dou
   }
   stats_.ray_steps += static_cast<std::uint64_t>(n);
 
-  // Indices fit int (the window has < 2³¹ cells); 32-bit arithmetic keeps the loop short.
-  std::uint8_t* st = state_.data();
-  int* list = cleared_list_.data();
-  int base = static_cast<int>(c0 * stride_major);
-  const int dbase = static_cast<int>(step * stride_major);
-  const int w = static_cast<int>(stride_minor);
-  auto f = static_cast<std::int32_t>(mf);
-  const auto df = static_cast<std::int32_t>(dmf);
-  const int steps = static_cast<int>(n);
-  for (int k = 0; k < steps; ++k) {
-    const int idx = base + (f >> 16) * w;
-    const std::uint8_t s = st[idx];
-    st[idx] = static_cast<std::uint8_t>(s | 1u);
-    if (s == kOccupied) list[n_cleared++] = idx;  // first pass through it this scan
-    base += dbase;
-    f += df;
+  std::uint8_t* const st = state_.data();
+  int* const list = cleared_list_.data();
+  std::uint8_t* p = st + c0 * stride_major;  // the cell of this step along the major axis, minor row 0
+  const std::ptrdiff_t dp = step * stride_major;
+  const std::ptrdiff_t w = stride_minor;
+  std::int64_t f = mf;
+  for (std::int64_t k = 0; k < n; ++k) {
+    std::uint8_t* cell = p + (f >> 16) * w;
+    const std::uint8_t s = *cell;
+    *cell = static_cast<std::uint8_t>(s | 1u);
+    if (s == kOccupied) list[n_cleared++] = static_cast<int>(cell - st);  // first pass through it this scan
+    p += dp;
+    f += dmf;
   }
   return n_cleared;
 }

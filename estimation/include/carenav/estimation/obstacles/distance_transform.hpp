@@ -2,19 +2,23 @@
 // Exact Euclidean distance transform of a row-major grid, capped, in cell units,
 // with incremental recomputation (used by ObstacleLayer::finalise).
 //
-// Two separable passes (Felzenszwalb & Huttenlocher 2012): a vertical pass gives,
-// per cell, the distance g along its column to the nearest obstacle (capped at
-// cap + 1); a horizontal pass takes, per row, the lower envelope of the parabolas
-// (x − q)² + g(q)² over the "sites" q with g(q) ≤ cap. The envelope is built with
-// exact integer cross-multiplication, so results equal brute force.
+// Separable, as Felzenszwalb & Huttenlocher (2012): a vertical pass gives per cell
+// the distance g along its column to the nearest obstacle (capped at cap + 1), then
+// per row d²(x) = min over q of (x − q)² + g(q)². The row pass is a bounded search,
+// eight cells per SSE2/NEON vector, taking |x − q| outwards until it exceeds every
+// lane's best: ~D steps per cell, cheaper than the lower envelope on the short spans
+// of an incremental update and still on whole rows for caps of tens of cells. Caps
+// above kMaxSearchCap (16-bit sums) use FH's lower envelope, built with exact
+// integer cross-multiplication. Both equal brute force.
 //
-// Incremental, still exact: a row's output depends only on that row's g. When
-// g(c) changes from a to b in a row, a cell x of that row can change only if the
-// site (c, min(a, b)) is no farther than its previous distance:
-// (x − c)² + min(a, b)² ≤ d²_old(x). Only those cells are recomputed (plus cells
-// scrolled in by shift(), and cells whose nearest site scrolled out), and the
-// envelope only takes sites that can be nearest to them. A static scene costs the
-// two vectorised vertical sweeps and a comparison of g with the previous g.
+// Incremental, still exact: a row's output depends only on that row's g. When g(c)
+// changes from a to b, a cell x of that row can change only if the site (c, min(a, b))
+// is no farther than its previous distance, (x − c)² + min(a, b)² ≤ d²_old(x): with
+// d²_old a minimum over sites the x² terms cancel, the condition is concave in x and
+// its cells form an interval, found by binary search. Only those cells are
+// recomputed (plus cells scrolled in by shift() and cells whose nearest site
+// scrolled out). A static scene costs the two vectorised vertical sweeps and a
+// comparison of g with the previous g.
 #include <cstdint>
 #include <vector>
 
@@ -56,7 +60,8 @@ class DistanceTransform {
   }
   /// Cells rewritten by the last compute(): what the incremental update saved.
   std::uint64_t cells_recomputed() const { return cells_recomputed_; }
-  /// Work of the last compute(), for benchmarks: columns whose g changed, sites scanned.
+  /// Work of the last compute(), for benchmarks: columns whose g changed, and sites
+  /// scanned by the lower envelope (used for caps above kMaxSearchCap).
   std::uint64_t columns_changed() const { return columns_changed_; }
   std::uint64_t sites_scanned() const { return sites_scanned_; }
 

@@ -125,7 +125,6 @@ class ObstacleLayer {
   std::vector<std::uint8_t> unknown_lut_; ///< by d²: cost of an unknown cell
   // Per-scan scratch, sized by max_beams.
   std::vector<float> clear_cells_;        ///< per beam and per group level: clear up to (cells); +inf = no information
-  std::vector<int> hit_index_;            ///< per beam: cell to mark, or -1
   std::vector<int> cleared_list_;         ///< cells that went occupied → cleared during a scan
   Stats stats_;
 };
