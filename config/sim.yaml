@@ -1,8 +1,9 @@
 # carenav — the main job's default: the simulated hospital ward (config/maps/ward.yaml).
-# The robot starts at the west end of the main corridor and drives to the day room
-# at the east end among seven people: two walking the corridor (towards the robot
-# and ahead of it), one zig-zagging, one crossing at the cross corridor, one leaving
-# a patient room, and two in the day room (one of them starts walking suddenly).
+# The robot starts at the west end of the main corridor (2.4 m wide, y 8.8–11.2)
+# and drives 34 m to the day room at the east end among seven people: one walking
+# the corridor towards it, one ahead of it, one zig-zagging, one crossing at the
+# cross corridor, one leaving a patient room, and two in the day room (one stands,
+# then starts walking suddenly).
 # Units are SI (m, s, rad/s) unless a key says otherwise (_deg, _hz).
 mode: sim
 seed: 1
@@ -10,9 +11,10 @@ duration_s: 120            # simulated seconds before the run counts as a timeou
 map: maps/ward.yaml
 start: {x: 2.0, y: 10.0, yaw_deg: 0}
 goals:
-  - {x: 37.0, y: 8.5}
+  - {x: 36.0, y: 10.0}
 patrol: false              # true: visit the goals in a loop until duration_s ends
 stop_on_collision: true
+footprint_padding: 0.15   # m the planner keeps beyond the footprint (the laser sees legs, not bodies)
 
 robot:
   wheels: {wheel_radius: 0.08, track_width: 0.40}
@@ -37,20 +39,21 @@ localisation:              # stand-in for Monte Carlo localisation: true pose + 
   sigma_yaw: 0.02
 
 people:
-  walkers:
-    - {waypoints: [[28.0, 10.6], [3.0, 10.6]], speed: 1.1, loop: true, pause_s: 2}
-    - {waypoints: [[6.0, 9.3], [29.0, 9.3]], speed: 0.6, start_delay_s: 1}
-    - {waypoints: [[22.0, 9.2], [20.0, 10.8], [18.0, 9.2], [16.0, 10.8], [12.0, 9.5]], speed: 0.9}
-    - {waypoints: [[15.2, 18.0], [15.2, 2.0]], speed: 1.0, loop: true, start_delay_s: 4}
-    - {waypoints: [[8.0, 12.5], [8.0, 10.2], [20.0, 10.2]], speed: 0.8, start_delay_s: 6}
-    - {waypoints: [[31.0, 7.0], [37.0, 12.0], [33.0, 12.5]], speed: 0.8, loop: true}
-    - {waypoints: [[36.0, 9.5], [31.5, 10.0]], speed: 1.2, start_delay_s: 30}
+  walkers:                 # waypoints in map metres; people do not react to the robot
+    - {waypoints: [[29.0, 10.6], [3.0, 10.6]], speed: 1.0, loop: true, pause_s: 2}      # towards the robot
+    - {waypoints: [[6.0, 9.4], [29.0, 9.4]], speed: 0.5, start_delay_s: 1}               # ahead, same way
+    - {waypoints: [[14.6, 19.0], [15.8, 17.0], [14.6, 15.0], [15.8, 13.0], [14.8, 12.0]], speed: 0.7, loop: true}  # zig-zags in the cross corridor
+    - {waypoints: [[15.2, 18.5], [15.2, 1.5]], speed: 1.0, loop: true, start_delay_s: 20}   # cross corridor
+    - {waypoints: [[6.9, 14.0], [5.7, 11.3], [5.7, 10.4], [12.0, 10.4]], speed: 0.7, start_delay_s: 14}  # leaves a room
+    - {waypoints: [[30.8, 12.6], [35.2, 12.6], [37.0, 11.6]], speed: 0.6, loop: true}     # day room
+    - {waypoints: [[33.5, 8.6], [31.0, 12.5]], speed: 1.2, start_delay_s: 30}           # stands, then starts suddenly
 
 estimation:
+  odometry: {alpha_trans: 0.005, alpha_rot: 0.01}
   costmap: {size_x: 8.0, size_y: 8.0, resolution: 0.05, inflation_radius: 0.6}
 
 planner:
-  global: {lookahead: 1.5, clearance_distance: 0.8, clearance_weight: 2.0}
+  global: {lookahead: 1.5, clearance_distance: 0.8, clearance_weight: 2.0, blocked_cycles_to_replan: 10}
   dwa: {nv: 15, nw: 21, horizon_s: 3.0, dt_s: 0.1, v_max: 0.8, w_max: 1.2, acc_v: 0.8, acc_w: 2.0}
 
 runtime:

@@ -66,7 +66,7 @@ bool EstimationPipeline::on_scan(const LaserScan& scan) {
   obstacles_.recentre(X_map_base.x, X_map_base.y);
   if (config_.clear_footprint) obstacles_.clear_disc(X_map_base.x, X_map_base.y, config_.costmap.inscribed_radius);
   obstacles_.update(scan, X_map_laser);
-  obstacles_.finalise();
+  costmap_dirty_ = true;  // inflation and distances are recomputed when a snapshot is taken
 
   beams_ = n;
   laser_stamp_ = scan.stamp;
@@ -76,7 +76,11 @@ bool EstimationPipeline::on_scan(const LaserScan& scan) {
   return true;
 }
 
-void EstimationPipeline::snapshot(WorldSnapshot& out) const {
+void EstimationPipeline::snapshot(WorldSnapshot& out) {
+  if (costmap_dirty_) {
+    obstacles_.finalise();
+    costmap_dirty_ = false;
+  }
   out.stamp = std::max(pose_.stamp(), laser_stamp_);
   out.laser_stamp = laser_stamp_;
   out.scan_seq = scan_seq_;

@@ -9,6 +9,7 @@ void GlobalPlannerConfig::validate(Validator& v) const {
   v.nested("nf", nf);
   v.check(std::isfinite(lookahead) && lookahead > 0.0, "lookahead", lookahead, "must be finite and > 0 (m)");
   v.check(blocked_cycles_to_replan >= 1, "blocked_cycles_to_replan", blocked_cycles_to_replan, "must be >= 1");
+  v.check(blocked_check_distance > 0.0, "blocked_check_distance", blocked_check_distance, "must be > 0 m");
   v.check(max_path_points >= 2, "max_path_points", max_path_points, "must be >= 2");
 }
 
@@ -62,8 +63,14 @@ bool GlobalPlanner::path_blocked(const Eigen::Vector2d& p_robot, const estimatio
   // Obstacles touching the robot itself are the local planner's to handle: replanning
   // cannot route around an obstacle the robot already overlaps.
   const double skip2 = cfg_.nf.robot_radius * cfg_.nf.robot_radius;
+  // Only the stretch the local planner is about to drive matters: a person several
+  // metres ahead will have moved by the time the robot gets there, and every
+  // replan is a whole-map wavefront.
+  double along = 0.0;
   for (std::size_t i = 0; i < path_len_; ++i) {
     const Eigen::Vector2d& p = path_[i];
+    if (i > 0) along += (p - path_[i - 1]).norm();
+    if (along > cfg_.blocked_check_distance) break;
     const Eigen::Vector2i c = g.cell(p.x(), p.y());
     if (!g.contains(c.x(), c.y())) break;  // only the part inside the window is known
     if ((p - p_robot).squaredNorm() < skip2) continue;

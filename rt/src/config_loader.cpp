@@ -155,6 +155,7 @@ void read_estimation(YamlMap m, estimation::EstimationConfig& e) {
     c.get("inflation_radius", e.costmap.inflation_radius);
     c.get("cost_scaling", e.costmap.cost_scaling);
     c.get("max_distance", e.costmap.max_distance);
+    c.get("scans_to_clear", e.costmap.scans_to_clear);
     c.finish();
   }
   m.finish();
@@ -166,6 +167,7 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     g.get("lookahead", p.global.lookahead);
     g.get("blocked_cycles_to_replan", p.global.blocked_cycles_to_replan);
     g.get("max_path_points", p.global.max_path_points);
+    g.get("blocked_check_distance", p.global.blocked_check_distance);
     g.get("clearance_distance", p.global.nf.clearance_distance);
     g.get("clearance_weight", p.global.nf.clearance_weight);
     g.get("unknown_is_free", p.global.nf.unknown_is_free);
@@ -213,6 +215,7 @@ void read_runtime(YamlMap m, RuntimeConfig& r) {
   m.get("drive_rate_hz", r.drive_rate_hz);
   m.get("physics_rate_hz", r.physics_rate_hz);
   m.get("wheel_state_rate_hz", r.wheel_state_rate_hz);
+  m.get("snapshot_rate_hz", r.snapshot_rate_hz);
   m.get("max_consecutive_overruns", r.max_consecutive_overruns);
   m.get("command_timeout_periods", r.command_timeout_periods);
   m.get("stale_laser_periods", r.stale_laser_periods);
@@ -228,14 +231,27 @@ void read_runtime(YamlMap m, RuntimeConfig& r) {
   m.finish();
 }
 
+/// The footprint grown by `pad` metres: a larger disc, or each polygon vertex
+/// pushed out along its direction from base_link.
+Footprint padded(const Footprint& f, double pad) {
+  Footprint out = f;
+  out.radius = f.radius + pad;
+  for (auto& p : out.polygon) {
+    const double n = p.norm();
+    if (n > 0.0) p *= (n + pad) / n;
+  }
+  if (!out.polygon.empty()) out.update_circumscribed();
+  return out;
+}
+
 /// Values that several modules must agree on come from one key each.
 void propagate_shared(ControllerConfig& c) {
   c.estimation.odometry.wheels = c.world.robot.wheels;
   c.estimation.X_base_laser = c.world.laser.X_base_laser;
   c.estimation.max_people = c.world.max_people;
-  c.planner.footprint = c.world.robot.footprint;
-  c.planner.global.nf.robot_radius = c.world.robot.footprint.inscribed_radius();
-  c.estimation.costmap.inscribed_radius = c.world.robot.footprint.inscribed_radius();
+  c.planner.footprint = padded(c.world.robot.footprint, c.footprint_padding);
+  c.planner.global.nf.robot_radius = c.planner.footprint.inscribed_radius();
+  c.estimation.costmap.inscribed_radius = c.planner.footprint.inscribed_radius();
   c.planner.dwa.control_period_s = 1.0 / c.runtime.planner_rate_hz;
 }
 
@@ -276,6 +292,7 @@ ControllerConfig load_controller_config(const std::filesystem::path& file) {
   m.get("patrol", c.patrol);
   m.get("stop_on_collision", c.stop_on_collision);
   m.get("write_png", c.write_png);
+  m.get("footprint_padding", c.footprint_padding);
   read_robot(m.child("robot"), c.world.robot);
   read_laser(m.child("laser"), c.world.laser);
   read_localisation(m.child("localisation"), c.world.localisation);

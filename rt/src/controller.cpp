@@ -85,7 +85,8 @@ Controller::Controller(const ControllerConfig& cfg) : cfg_(cfg) {
   dev.fix_period = hz_to_period(cfg_.world.localisation.rate_hz);
   p.device_period = gcd_period({dev.laser_period, dev.wheel_period, dev.fix_period, hz_to_period(rtc.physics_rate_hz)});
   p.devices = std::make_unique<SimDevicesStage>(p.world, p.wiring, dev);
-  p.estimation = std::make_unique<EstimationStage>(p.pipeline, p.wiring, p.world.make_scan_prototype());
+  p.estimation = std::make_unique<EstimationStage>(p.pipeline, p.wiring, p.world.make_scan_prototype(),
+                                                   hz_to_period(rtc.snapshot_rate_hz));
 
   PlannerStageConfig pc;
   pc.goals = cfg_.goals;

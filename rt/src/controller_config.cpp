@@ -12,6 +12,7 @@ void RuntimeConfig::validate(Validator& v) const {
           "must be in [planner_rate_hz, 10000] Hz");
   v.check(wheel_state_rate_hz > 0.0 && wheel_state_rate_hz <= physics_rate_hz, "wheel_state_rate_hz",
           wheel_state_rate_hz, "must be in (0, physics_rate_hz] Hz");
+  v.check(snapshot_rate_hz >= planner_rate_hz, "snapshot_rate_hz", snapshot_rate_hz, "must be >= planner_rate_hz");
   v.check(max_consecutive_overruns >= 1, "max_consecutive_overruns", max_consecutive_overruns, "must be >= 1");
   v.check(command_timeout_periods >= 1.0, "command_timeout_periods", command_timeout_periods, "must be >= 1");
   v.check(stale_laser_periods >= 1.0, "stale_laser_periods", stale_laser_periods, "must be >= 1");
@@ -26,6 +27,8 @@ void RuntimeConfig::validate(Validator& v) const {
 void ControllerConfig::validate(Validator& v) const {
   v.check(mode == "sim", "mode", mode, "must be \"sim\" (the hardware backend lands with the HAL issue)");
   v.check(duration_s > 0.0 && duration_s <= 7.0 * 24.0 * 3600.0, "duration_s", duration_s, "must be in (0, 604800] s");
+  v.check(footprint_padding >= 0.0 && footprint_padding <= 1.0, "footprint_padding", footprint_padding,
+          "must be in [0, 1] m");
   v.check(!goals.empty(), "goals", goals.size(), "must list at least one goal");
   v.check(!patrol || goals.size() >= 1, "patrol", patrol, "needs at least one goal");
   v.nested("robot", world.robot);

@@ -2,8 +2,9 @@
 
 namespace carenav::rt {
 
-EstimationStage::EstimationStage(estimation::EstimationPipeline& pipeline, Wiring& wiring, const LaserScan& scan_prototype)
-    : pipeline_(pipeline), wiring_(wiring), scan_(scan_prototype) {}
+EstimationStage::EstimationStage(estimation::EstimationPipeline& pipeline, Wiring& wiring,
+                                 const LaserScan& scan_prototype, TimeNs snapshot_period)
+    : pipeline_(pipeline), wiring_(wiring), scan_(scan_prototype), snapshot_period_(snapshot_period) {}
 
 void EstimationStage::tick(TimeNs /*now*/) {
   // Odometry and fixes first so that a scan is folded at the newest pose.
@@ -16,12 +17,21 @@ void EstimationStage::tick(TimeNs /*now*/) {
     if (!pipeline_.on_fix(fix_)) ++stats_.rejected_fixes;
   }
   bool folded = false;
+  TimeNs newest = 0;
   while (wiring_.scans.pop(scan_)) {
     ++stats_.scans;
-    if (pipeline_.on_scan(scan_)) folded = true;
-    else ++stats_.rejected_scans;
+    if (pipeline_.on_scan(scan_)) {
+      folded = true;
+      newest = scan_.stamp;
+    } else {
+      ++stats_.rejected_scans;
+    }
   }
-  if (!folded) return;
+  // Half a millisecond of slack absorbs rounding of the two periods.
+  const TimeNs slack = kNsPerMillisecond / 2;
+  if (!folded || (published_ && newest - last_published_scan_ < snapshot_period_ - slack)) return;
+  last_published_scan_ = newest;
+  published_ = true;
   estimation::WorldSnapshot& out = wiring_.snapshot.write_buffer();
   pipeline_.snapshot(out);
   wiring_.snapshot.publish();

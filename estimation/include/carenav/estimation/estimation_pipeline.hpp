@@ -34,7 +34,9 @@ class EstimationPipeline {
   [[nodiscard]] bool on_wheel_state(const WheelState& s) { return pose_.on_wheel_state(s); }  ///< real-time safe
   [[nodiscard]] bool on_fix(const LocalisationFix& f) { return pose_.on_fix(f); }            ///< real-time safe
 
-  /// Folds a scan into the costmap (recentre, footprint clearing, update, finalise).
+  /// Folds a scan into the costmap (recentre, footprint clearing, marking and
+  /// clearing); inflation and the distance field wait for the next snapshot(), so
+  /// a 40 Hz laser costs one distance transform per snapshot, not per scan.
   /// The laser pose is the latest X_map_base carried to the scan stamp with the
   /// odometry twist (|Δt| ≤ max_scan_extrapolation_s); beams are not de-skewed.
   /// Rejects and counts: non-finite or degenerate geometry (zero increment,
@@ -43,9 +45,10 @@ class EstimationPipeline {
   /// accepted scan, no valid pose yet. Real-time safe.
   [[nodiscard]] bool on_scan(const LaserScan& scan);
 
-  /// Fills a caller-owned snapshot shaped by make_snapshot_prototype(): no allocation.
+  /// Finalises the costmap if scans were folded since the last call, then fills a
+  /// caller-owned snapshot shaped by make_snapshot_prototype(): no allocation.
   /// `people` is left as the caller set it. Real-time safe.
-  void snapshot(WorldSnapshot& out) const;
+  void snapshot(WorldSnapshot& out);
   /// Costmap buffers sized, people.reserve(max_people). Not real-time safe.
   WorldSnapshot make_snapshot_prototype() const;
 
@@ -68,6 +71,7 @@ class EstimationPipeline {
  private:
   EstimationConfig config_;
   PoseEstimator pose_;
+  bool costmap_dirty_ = false;
   ObstacleLayer obstacles_;
   std::size_t beams_ = 0;  ///< beam count of the first accepted scan (0: none yet)
   TimeNs laser_stamp_ = 0;

@@ -18,6 +18,7 @@ struct GlobalPlannerConfig {
   NavigationFunctionConfig nf;
   double lookahead = 1.5;            ///< m along the path from the robot; the local goal stays inside the local window
   int blocked_cycles_to_replan = 5;  ///< consecutive blocked cycles before replanning with the costmap overlay
+  double blocked_check_distance = 3.0;  ///< m along the path from the robot that is checked for blockage
   int max_path_points = 20000;       ///< capacity of the path buffer (points ≈ cells)
 
   void validate(Validator& v) const;

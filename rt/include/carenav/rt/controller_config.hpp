@@ -21,6 +21,7 @@ struct RuntimeConfig {
   double drive_rate_hz = 100.0;        ///< actuation / command watchdog (the CAN thread's rate)
   double physics_rate_hz = 100.0;      ///< simulator integration step
   double wheel_state_rate_hz = 100.0;  ///< encoder feedback rate
+  double snapshot_rate_hz = 20.0;      ///< estimation → planner snapshots (at most the laser rate)
   int max_consecutive_overruns = 3;    ///< planner overruns in a row → safe stop
   double command_timeout_periods = 2.0;  ///< planner command older than this many periods → ramp to zero
   double stale_laser_periods = 3.0;      ///< laser older than this many scan periods → zero velocity
@@ -52,6 +53,10 @@ struct ControllerConfig {
   bool patrol = false;           ///< loop over goals until duration_s ends
   bool stop_on_collision = true; ///< end the run at the first collision
   bool write_png = true;         ///< picture next to the summary
+  /// m added all round the robot's footprint for planning (not for the simulator's
+  /// collision check): the laser sees people's legs, not their bodies, so the planner
+  /// keeps this much more room than the bare footprint (Nav2's footprint_padding).
+  double footprint_padding = 0.15;
 
   hal::sim::WorldConfig world;
   estimation::EstimationConfig estimation;

@@ -1,6 +1,8 @@
 #pragma once
-// Drains the HAL queues into the estimation pipeline and publishes a snapshot for
-// the planner after every folded scan (DESIGN §1: driven by laser scans).
+// Drains the HAL queues into the estimation pipeline (DESIGN §1: driven by laser
+// scans) and publishes a snapshot for the planner at most every snapshot_period of
+// scan time: the planner reads at 10 Hz, so finalising the costmap for every 40 Hz
+// scan would be work nobody reads (Nav2's local costmap publishes at 5 Hz).
 #include <cstdint>
 
 #include "carenav/estimation/estimation_pipeline.hpp"
@@ -11,7 +13,8 @@ namespace carenav::rt {
 
 class EstimationStage final : public Stage {
  public:
-  EstimationStage(estimation::EstimationPipeline& pipeline, Wiring& wiring, const LaserScan& scan_prototype);  // allocates
+  EstimationStage(estimation::EstimationPipeline& pipeline, Wiring& wiring, const LaserScan& scan_prototype,
+                  TimeNs snapshot_period);  // allocates
   const char* name() const override { return "estimation"; }
   /// Real-time safe: copies into preallocated buffers only.
   void tick(TimeNs now) override;
@@ -28,6 +31,9 @@ class EstimationStage final : public Stage {
   LaserScan scan_;
   WheelState wheel_;
   LocalisationFix fix_;
+  TimeNs snapshot_period_;
+  TimeNs last_published_scan_ = 0;
+  bool published_ = false;
   Stats stats_;
 };
 
