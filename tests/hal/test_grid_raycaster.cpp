@@ -186,7 +186,15 @@ TEST(GridRaycaster, FanEqualsSingleRaysAndKeepsNearerHits) {
       nearest[i] = rng.uniform() < 0.2 ? static_cast<float>(rng.uniform(0.0, 10.0)) : std::numeric_limits<float>::infinity();
     }
     const std::vector<float> before = nearest;
+    std::vector<float> with_inverses = nearest;
+    std::vector<double> ix(kN), iy(kN);
+    for (std::size_t i = 0; i < kN; ++i) {
+      ix[i] = dx[i] != 0.0 ? 1.0 / dx[i] : std::numeric_limits<double>::infinity();
+      iy[i] = dy[i] != 0.0 ? 1.0 / dy[i] : std::numeric_limits<double>::infinity();
+    }
     caster.cast_fan(o, dx.data(), dy.data(), kN, 30.0, nearest.data());
+    caster.cast_fan(o, dx.data(), dy.data(), ix.data(), iy.data(), kN, 30.0, with_inverses.data());
+    ASSERT_EQ(nearest, with_inverses);
     for (std::size_t i = 0; i < kN; ++i) {
       const double single = caster.cast(o, dx[i], dy[i], std::min(30.0, static_cast<double>(before[i])));
       const float expected = std::isinf(single) ? before[i] : static_cast<float>(single);

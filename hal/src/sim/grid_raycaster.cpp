@@ -49,14 +49,20 @@ struct Ray {
   std::size_t beam = 0;
 };
 
-/// Direction part of the set-up, shared by both entry paths.
-[[gnu::always_inline]] inline void set_direction(Ray& r, double dx, double dy) {
+/// Direction part of the set-up, with the reciprocals given.
+[[gnu::always_inline]] inline void set_direction(Ray& r, double dx, double dy, double inv_x, double inv_y) {
   r.dx = dx;
   r.dy = dy;
-  r.inv_x = dx != 0.0 ? 1.0 / dx : kInf;
-  r.inv_y = dy != 0.0 ? 1.0 / dy : kInf;
+  r.inv_x = inv_x;
+  r.inv_y = inv_y;
   r.ax = dx >= 0.0 ? 1 : 0;
   r.ay = dy >= 0.0 ? 1 : 0;
+}
+
+[[gnu::always_inline]] inline double reciprocal(double d) { return d != 0.0 ? 1.0 / d : kInf; }
+
+[[gnu::always_inline]] inline void set_direction(Ray& r, double dx, double dy) {
+  set_direction(r, dx, dy, reciprocal(dx), reciprocal(dy));
 }
 
 /// Sets up `r` from an origin (ox, oy) (cells) outside the grid along (dx, dy) up
@@ -122,6 +128,8 @@ enum class StepResult { Continue, Hit, Miss };
 struct Fan {
   const double* dir_x;
   const double* dir_y;
+  const double* inv_x;  ///< null: compute the reciprocals per ray
+  const double* inv_y;
   const float* nearest;
   std::size_t n, next;
   double max_cells, inv_res, ox, oy;
@@ -137,7 +145,11 @@ struct Fan {
     const double limit = std::min(f.max_cells, static_cast<double>(f.nearest[i]) * f.inv_res);
     if (f.inside) {
       if (!(limit > 0.0)) continue;
-      set_direction(r, f.dir_x[i], f.dir_y[i]);
+      if (f.inv_x != nullptr) {
+        set_direction(r, f.dir_x[i], f.dir_y[i], f.inv_x[i], f.inv_y[i]);
+      } else {
+        set_direction(r, f.dir_x[i], f.dir_y[i]);
+      }
       r.t_exit = limit;
       r.t_boundary = 0.0;
       r.cx = f.cx0;
@@ -294,10 +306,16 @@ double GridRaycaster::cast(const Eigen::Vector2d& origin_map, double dir_x, doub
 
 void GridRaycaster::cast_fan(const Eigen::Vector2d& origin_map, const double* dir_x, const double* dir_y,
                              std::size_t n, double max_range, float* nearest) const {
+  cast_fan(origin_map, dir_x, dir_y, nullptr, nullptr, n, max_range, nearest);
+}
+
+void GridRaycaster::cast_fan(const Eigen::Vector2d& origin_map, const double* dir_x, const double* dir_y,
+                             const double* inv_x, const double* inv_y, std::size_t n, double max_range,
+                             float* nearest) const {
   constexpr std::size_t kLanes = 4;
   const double res = geometry_.resolution;
   const int w = geometry_.width, h = geometry_.height;
-  Fan f{dir_x, dir_y, nearest, n, 0, max_range / res, 1.0 / res,
+  Fan f{dir_x, dir_y, inv_x, inv_y, nearest, n, 0, max_range / res, 1.0 / res,
         (origin_map.x() - geometry_.origin_x) / res, (origin_map.y() - geometry_.origin_y) / res,
         w, h, 0, 0, false};
   if (!std::isfinite(f.ox) || !std::isfinite(f.oy)) return;  // nothing sensible to cast

@@ -58,6 +58,8 @@ LaserModel::LaserModel(const LaserModelConfig& cfg, const PersonBodyConfig& body
   sin_.resize(n);
   dir_x_.resize(n);
   dir_y_.resize(n);
+  inv_x_.resize(n);
+  inv_y_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     // Same float angle as LaserScan::angle(i), so consumers see the directions cast here.
     const double a = static_cast<double>(static_cast<float>(angle_min_)) +
@@ -159,24 +161,30 @@ void LaserModel::scan(const Pose2& X_map_base, std::span<const PersonState> peop
   cast_legs(X_map_laser, people);
 
   const double c = std::cos(X_map_laser.yaw), s = std::sin(X_map_laser.yaw);
-  for (std::size_t i = 0; i < n; ++i) {
-    dir_x_[i] = c * cos_[i] - s * sin_[i];
-    dir_y_[i] = s * cos_[i] + c * sin_[i];
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {  // branch-free, so the compiler can vectorise it
+    const double dx = c * cos_[i] - s * sin_[i], dy = s * cos_[i] + c * sin_[i];
+    dir_x_[i] = dx;
+    dir_y_[i] = dy;
+    inv_x_[i] = dx != 0.0 ? 1.0 / dx : kInf;
+    inv_y_[i] = dy != 0.0 ? 1.0 / dy : kInf;
   }
   // Legs are already in true_range_; the map hit replaces them where it is nearer.
-  caster_.cast_fan(X_map_laser.translation(), dir_x_.data(), dir_y_.data(), n, cfg_.range_max, true_range_.data());
+  caster_.cast_fan(X_map_laser.translation(), dir_x_.data(), dir_y_.data(), inv_x_.data(), inv_y_.data(), n,
+                   cfg_.range_max, true_range_.data());
 
   const double rmin = cfg_.range_min, rmax = cfg_.range_max;
   const double sigma = cfg_.noise_sigma;
   // Random draws happen in beam order whatever the beams hit, so the stream does not
   // depend on the scene: dropouts as geometric gaps (one draw per dropout), then
   // one normal per beam.
-  std::size_t next_drop = next_dropout(rng, 0);
+  Rng local = rng;  // in registers for the loop, written back after
+  std::size_t next_drop = next_dropout(local, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const double r = static_cast<double>(true_range_[i]);
     const bool dropped = i == next_drop;
-    if (dropped) next_drop = next_dropout(rng, i + 1);
-    const double noise = sigma > 0.0 ? sigma * normal(rng) : 0.0;
+    if (dropped) next_drop = next_dropout(local, i + 1);
+    const double noise = sigma > 0.0 ? sigma * normal(local) : 0.0;
     float value;
     if (dropped) {
       value = kNaN;
@@ -189,6 +197,7 @@ void LaserModel::scan(const Pose2& X_map_base, std::span<const PersonState> peop
     }
     out.ranges[i] = value;
   }
+  rng = local;
 }
 
 }  // namespace carenav::hal::sim

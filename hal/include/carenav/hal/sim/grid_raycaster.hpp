@@ -39,6 +39,10 @@ class GridRaycaster {
   /// unchanged. Real-time safe.
   void cast_fan(const Eigen::Vector2d& origin_map, const double* dir_x, const double* dir_y, std::size_t n,
                 double max_range, float* nearest) const;
+  /// As above with the reciprocals 1/dir (±inf for 0) supplied, e.g. from a
+  /// vectorised loop, so the lanes do no division. Real-time safe.
+  void cast_fan(const Eigen::Vector2d& origin_map, const double* dir_x, const double* dir_y, const double* inv_x,
+                const double* inv_y, std::size_t n, double max_range, float* nearest) const;
 
   const GridGeometry& geometry() const { return geometry_; }
   /// Chebyshev distance (cells) of a cell to the nearest occupied cell, capped at 255

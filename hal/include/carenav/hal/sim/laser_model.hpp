@@ -62,6 +62,7 @@ class LaserModel {
   double angle_min_ = 0.0, angle_increment_ = 0.0;
   std::vector<double> cos_, sin_;      ///< beam directions in the laser frame
   std::vector<double> dir_x_, dir_y_;  ///< scratch: beam directions in the map frame
+  std::vector<double> inv_x_, inv_y_;  ///< scratch: their reciprocals
   std::vector<float> true_range_;      ///< scratch: legs first, then min with the map
   double inv_log_keep_ = 0.0;          ///< 1 / ln(1 − dropout_probability)
 };
