@@ -14,7 +14,7 @@ goals:
   - {x: 36.0, y: 10.0}
 patrol: false              # true: visit the goals in a loop until duration_s ends
 stop_on_collision: true
-footprint_padding: 0.15   # m the planner keeps beyond the footprint (the laser sees legs, not bodies)
+footprint_padding: 0.10   # m the planner keeps beyond the footprint (the laser sees legs, not bodies)
 
 robot:
   wheels: {wheel_radius: 0.08, track_width: 0.40}

@@ -15,6 +15,9 @@
 namespace carenav::planning {
 namespace {
 
+/// m a trajectory may lose while escaping from inside the padded radius (range noise).
+constexpr double kEscapeMargin = 0.02;
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 struct FootprintField {
@@ -112,7 +115,15 @@ void Planner::clear_goal() {
 
 void Planner::rollout(const Pose2& X, const ObstacleView& obs) {
   const bool disc = checker_.is_disc();
-  const double r = checker_.inscribed_radius();
+  // A robot that already sits closer to an obstacle than its (padded) radius — noise,
+  // or a person who stepped up to it — would see every trajectory collide and stop
+  // for good. Then only trajectories that never get closer than it already is are
+  // valid, so it can turn and drive away.
+  double r = checker_.inscribed_radius();
+  if (disc) {
+    const double d0 = std::min(obs.costmap_distance(X.x, X.y), obs.static_distance(X.x, X.y));
+    if (d0 < r) r = std::max(0.0, d0 - kEscapeMargin);
+  }
   const int steps = batch_.steps;
   // Every row of the window shares the ω samples, and for a constant command the arc is
   // linear in v: p_k = p_0 + v·u_k(ω). One unit arc per ω (exact: a 1 m/s trajectory,

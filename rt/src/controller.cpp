@@ -93,6 +93,25 @@ Controller::Controller(const ControllerConfig& cfg) : cfg_(cfg) {
   pc.patrol = cfg_.patrol;
   pc.period = hz_to_period(rtc.planner_rate_hz);
   pc.stale_laser_after = static_cast<TimeNs>(rtc.stale_laser_periods * static_cast<double>(dev.laser_period));
+  // Every goal must be reachable from where the robot will be when it is set: the
+  // start, the previous goal, and for a patrol the last goal back to the first.
+  // Checked now, with one wavefront per goal, so that the run cannot fail later.
+  for (std::size_t i = 0; i < cfg_.goals.size(); ++i) {
+    const auto& g = cfg_.goals[i];
+    const Eigen::Vector2d from = i == 0 ? cfg_.start.translation() : Eigen::Vector2d(cfg_.goals[i - 1].x, cfg_.goals[i - 1].y);
+    const std::string key = "goals[" + std::to_string(i) + "]";
+    if (!p.planner.set_goal({g.x, g.y}) || !std::isfinite(p.planner.global().nf().value_at(from))) {
+      throw ConfigError(key + " = " + describe_point(g.x, g.y) + ": must be reachable from " +
+                        (i == 0 ? std::string("start") : "goals[" + std::to_string(i - 1) + "]") + " in map " + map_name);
+    }
+  }
+  if (cfg_.patrol && cfg_.goals.size() > 1) {
+    const auto& first = cfg_.goals.front();
+    const auto& last = cfg_.goals.back();
+    if (!p.planner.set_goal({first.x, first.y}) || !std::isfinite(p.planner.global().nf().value_at({last.x, last.y}))) {
+      throw ConfigError("goals[0] = " + describe_point(first.x, first.y) + ": must be reachable from the last goal for a patrol");
+    }
+  }
   p.planning = std::make_unique<PlannerStage>(p.planner, p.wiring, pc);
 
   DriveStageConfig dc;

@@ -149,8 +149,9 @@ bool write_run_png(const RunResult& r, const OccupancyGrid& map, const std::file
   char caption[200];
   std::snprintf(caption, sizeof caption, "carenav  %s  %.1f s  path %.1f m  seed %llu", to_string(r.outcome), r.sim_time_s,
                 r.path_length_m, static_cast<unsigned long long>(r.seed));
-  cv::putText(img, caption, cv::Point(8, 8 + 14 * thick), cv::FONT_HERSHEY_SIMPLEX, 0.5 * thick, cv::Scalar(0, 0, 0),
-              thick, cv::LINE_AA);
+  const double font = 0.5 * std::max(1.0, img.cols / 800.0);
+  cv::putText(img, caption, cv::Point(8, 8 + static_cast<int>(28 * font)), cv::FONT_HERSHEY_SIMPLEX, font,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   try {
     if (!cv::imwrite(png.string(), img)) {
       error = "cannot write " + png.string();

@@ -10,4 +10,4 @@ carenav_test(test_config_errors SOURCES test_config_errors.cpp LIBS ${CARENAV_IT
 carenav_test(test_cli SOURCES test_cli.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)
 target_compile_definitions(test_cli PRIVATE CARENAV_BIN="$<TARGET_FILE:carenav>")
 add_dependencies(test_cli carenav)
-carenav_test(test_realtime SOURCES test_realtime.cpp LIBS ${CARENAV_IT_LIBS} LABELS "integration;realtime;stress")
+carenav_test(test_realtime SOURCES test_realtime.cpp LIBS ${CARENAV_IT_LIBS} LABELS stress)

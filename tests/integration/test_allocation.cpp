@@ -29,7 +29,10 @@ void* counted_alloc(std::size_t n, std::size_t align = 0) {
 
 }  // namespace
 
-// Replaceable global allocation functions (all throwing and nothrow forms).
+// Replaceable global allocation functions (all throwing and nothrow forms). GCC
+// cannot see that these replace the pairing it checks, hence the pragma.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t n) {
   if (void* p = counted_alloc(n)) return p;
   throw std::bad_alloc();
@@ -56,6 +59,7 @@ void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace carenav {
 namespace {

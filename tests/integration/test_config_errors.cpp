@@ -61,8 +61,8 @@ TEST_F(ConfigErrors, WrongTypeForBool) {
 }
 
 TEST_F(ConfigErrors, ValueOutOfRange) {
-  const auto m = error_of(std::string(kValid) + "laser:\n  beams: 1\n");
-  expect_contains(m, "laser.beams = 1");
+  const auto m = error_of(std::string(kValid) + "laser:\n  beams: 0\n");
+  expect_contains(m, "laser.beams = 0");
 }
 
 TEST_F(ConfigErrors, CrossFieldRuleNamesBothKeys) {

@@ -203,16 +203,29 @@ TEST_F(DwaCorridor, FacingAWallWithThePathBehindItStops) {
   EXPECT_EQ(r.cmd.w, 0.0);
 }
 
-TEST_F(DwaCorridor, RobotAlreadyTouchingAnObstacleStops) {
+TEST_F(DwaCorridor, RobotAlreadyTouchingAnObstacleOnlyMovesAway) {
   Planner planner(map_, default_config());
   ASSERT_TRUE(planner.set_goal({5.0, 2.0}));  // behind the robot: rotation would be wanted
   const Pose2 X{5.0, 10.0, 0.0};
   auto cm = test::make_costmap(X.translation(), 8.0);
-  test::add_lethal_disc(cm, {5.2, 10.0}, 0.04);
+  test::add_lethal_disc(cm, {5.2, 10.0}, 0.04);  // 0.2 m ahead, inside the 0.3 m radius
   test::finalise(cm, 0.3);
   const auto r = planner.plan(snapshot(X, {0.0, 0.0}, cm), 0);
-  EXPECT_EQ(r.valid_trajectories, 0);
-  EXPECT_EQ(r.status, PlanStatus::Stopped);
+  // Trapped inside its radius, the robot may only take trajectories that never get
+  // closer than it already is: it must not drive forward into the obstacle.
+  const float d0 = cm.distance_at(X.x, X.y);
+  const auto& b = planner.trajectories();
+  int valid = 0;
+  for (int i = 0; i < b.count; ++i) {
+    if (!b.valid[static_cast<std::size_t>(i)]) continue;
+    ++valid;
+    for (int k = 0; k < b.steps; ++k) {
+      const std::size_t j = b.at(i, k);
+      ASSERT_GE(cm.distance_at(b.x[j], b.y[j]), d0 - 0.021f) << "trajectory " << i << " step " << k;
+    }
+  }
+  EXPECT_EQ(r.valid_trajectories, valid);
+  EXPECT_LE(r.cmd.v, 0.05);  // straight ahead is towards the obstacle
 }
 
 TEST_F(DwaCorridor, NeverDrivesIntoAWallAcrossTheCorridor) {

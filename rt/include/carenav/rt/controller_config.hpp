@@ -56,7 +56,7 @@ struct ControllerConfig {
   /// m added all round the robot's footprint for planning (not for the simulator's
   /// collision check): the laser sees people's legs, not their bodies, so the planner
   /// keeps this much more room than the bare footprint (Nav2's footprint_padding).
-  double footprint_padding = 0.15;
+  double footprint_padding = 0.10;
 
   hal::sim::WorldConfig world;
   estimation::EstimationConfig estimation;
