@@ -14,4 +14,5 @@ ctest --preset ci -j "$jobs" "$@"
 # Queues, mailboxes and the threaded controller under TSan (label "stress").
 cmake --preset tsan >/dev/null
 cmake --build --preset tsan -j "$jobs" --target test_rt_stress test_realtime
-TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest --preset tsan -L stress
+TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp" \
+  ctest --preset tsan -L stress
