@@ -6,7 +6,11 @@ add_library(carenav_warnings INTERFACE)
 target_compile_options(carenav_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wsign-conversion
   -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
-  -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+  -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough
+  # GCC 12 at -O3 reports false positives inside libstdc++'s inlined string and
+  # vector code (GCC bugs 105329, 105651): keep these checks where they are sound.
+  $<$<NOT:$<CONFIG:Release>>:-Wnull-dereference>
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<CONFIG:Release>>:-Wno-restrict>)
 if(CARENAV_WERROR)
   target_compile_options(carenav_warnings INTERFACE -Werror)
 endif()

@@ -12,7 +12,8 @@ carenav::rt::ControllerConfig crowd_config(int people) {
   auto cfg = carenav::rt::load_controller_config(std::string(CARENAV_SOURCE_DIR) + "/config/sim.yaml");
   cfg.duration_s = 60.0;
   cfg.stop_on_collision = false;  // measure a full minute whatever happens
-  cfg.patrol = true;              // keep driving for the whole minute
+  cfg.patrol = true;              // keep driving for the whole minute: ward → day room → back
+  cfg.goals.push_back({cfg.start.x + 0.5, cfg.start.y});
   // Clone the configured walkers (with shifted timing) until `people` walk.
   const auto base = cfg.world.walkers;
   for (std::size_t i = 0; static_cast<int>(cfg.world.walkers.size()) < people; ++i) {

@@ -30,7 +30,7 @@ void ControllerConfig::validate(Validator& v) const {
   v.check(footprint_padding >= 0.0 && footprint_padding <= 1.0, "footprint_padding", footprint_padding,
           "must be in [0, 1] m");
   v.check(!goals.empty(), "goals", goals.size(), "must list at least one goal");
-  v.check(!patrol || goals.size() >= 1, "patrol", patrol, "needs at least one goal");
+  v.check(!patrol || goals.size() >= 2, "patrol", patrol, "needs at least two goals to travel between");
   v.nested("robot", world.robot);
   v.nested("laser", world.laser);
   v.nested("localisation", world.localisation);

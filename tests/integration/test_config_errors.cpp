@@ -106,6 +106,11 @@ TEST_F(ConfigErrors, GoalOutsideMap) {
   expect_contains(m, "goals[0] = (80, 1.5): must lie inside map");
 }
 
+TEST_F(ConfigErrors, PatrolNeedsTwoGoals) {
+  const auto m = error_of(std::string(kValid) + "patrol: true\n");
+  expect_contains(m, "patrol = 1: needs at least two goals to travel between");
+}
+
 TEST_F(ConfigErrors, NoGoals) {
   const auto m = error_of("map: map.yaml\nstart: {x: 1.5, y: 1.5}\n");
   expect_contains(m, "goals = 0: must list at least one goal");
