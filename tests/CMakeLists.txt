@@ -1,5 +1,11 @@
 include(GoogleTest)
 
+# The counting operator new shared by every no-allocation test (an object library,
+# so the replacement is always linked in).
+add_library(carenav_test_alloc_hook OBJECT support/allocation_counter.cpp)
+target_include_directories(carenav_test_alloc_hook PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(carenav_test_alloc_hook PRIVATE carenav_warnings)
+
 # carenav_test(<name> SOURCES <files> LIBS <targets>) — one GoogleTest executable.
 function(carenav_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})

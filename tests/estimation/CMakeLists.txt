@@ -5,4 +5,4 @@ carenav_test(test_estimation
     test_distance_transform.cpp
     test_obstacle_layer.cpp
     test_estimation_pipeline.cpp
-  LIBS carenav::estimation)
+  LIBS carenav::estimation carenav_test_alloc_hook)

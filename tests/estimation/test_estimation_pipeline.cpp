@@ -9,27 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "carenav/estimation/estimation_pipeline.hpp"
 
-// Counts heap allocations so the real-time paths can be shown not to allocate.
-// (Replacing the global operator new affects the whole test binary; only the
-// counter's changes across a call are asserted.)
-namespace {
-std::atomic<std::uint64_t> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-// GCC pairs the replaced new with free() through inlining and warns; the pair is
-// deliberate here.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace carenav::estimation {
 namespace {
@@ -60,12 +42,12 @@ EstimationConfig config() {
 }
 
 TEST(AllocationCounter, SeesAnAllocation) {
-  const std::uint64_t before = g_allocations.load();
+  const std::uint64_t before = carenav::testing::thread_allocations();
   std::vector<int> v;
   v.reserve(10);
   volatile int* keep = v.data();
   (void)keep;
-  EXPECT_GT(g_allocations.load(), before);
+  EXPECT_GT(carenav::testing::thread_allocations(), before);
 }
 
 TEST(EstimationPipeline, RejectsScansBeforeAPose) {
@@ -154,7 +136,7 @@ TEST(EstimationPipeline, SnapshotFillsTheCallersBuffersWithoutAllocating) {
   p.set_initial_pose({0.3, 0.1, 0.2});
   LaserScan s = wall_scan(1081, 2.0, from_seconds(2.0));
   s.seq = 42;
-  const std::uint64_t before = g_allocations.load();
+  const std::uint64_t before = carenav::testing::thread_allocations();
   ASSERT_TRUE(p.on_scan(s));
   p.snapshot(snap);
   LocalisationFix f;
@@ -162,7 +144,7 @@ TEST(EstimationPipeline, SnapshotFillsTheCallersBuffersWithoutAllocating) {
   f.X_map_base = {0.31, 0.1, 0.2};
   EXPECT_TRUE(p.on_fix(f));
   p.snapshot(snap);
-  EXPECT_EQ(g_allocations.load(), before) << "on_scan / on_fix / snapshot allocated";
+  EXPECT_EQ(carenav::testing::thread_allocations(), before) << "on_scan / on_fix / snapshot allocated";
 
   EXPECT_EQ(snap.costmap.cost.data(), cost);
   EXPECT_EQ(snap.costmap.distance.data(), dist);
@@ -186,7 +168,7 @@ TEST(EstimationPipeline, ASequenceOfScansDoesNotAllocate) {
   WheelState w;
   ASSERT_TRUE(p.on_wheel_state(w));
   LaserScan s = wall_scan(1081, 2.0, 0);
-  const std::uint64_t before = g_allocations.load();
+  const std::uint64_t before = carenav::testing::thread_allocations();
   for (int k = 1; k <= 40; ++k) {
     w.stamp = from_millis(25 * k);
     w.left_position += 0.2;  // driving and turning: the window scrolls
@@ -199,7 +181,7 @@ TEST(EstimationPipeline, ASequenceOfScansDoesNotAllocate) {
     ASSERT_TRUE(p.on_scan(s));
     p.snapshot(snap);
   }
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(carenav::testing::thread_allocations(), before);
 }
 
 TEST(EstimationConfig, ValidationNamesNestedKeys) {

@@ -13,5 +13,5 @@ carenav_test(test_hal
     test_ward_map.cpp
   LIBS carenav::hal)
 
-# Own executable: it replaces the global operator new to count allocations.
-carenav_test(test_hal_allocation SOURCES test_sim_world_allocation.cpp LIBS carenav::hal)
+# Own executable: it links the counting operator new (tests/support).
+carenav_test(test_hal_allocation SOURCES test_sim_world_allocation.cpp LIBS carenav::hal carenav_test_alloc_hook)

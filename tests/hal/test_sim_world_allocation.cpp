@@ -8,26 +8,8 @@
 
 #include "carenav/hal/map/map_file.hpp"
 #include "carenav/hal/sim/sim_world.hpp"
+#include "allocation_counter.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// Replacement allocation functions are built on malloc/free by design; GCC's
-// new/delete pairing check cannot see that.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { operator delete(p); }
-void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
-void operator delete[](void* p, std::size_t) noexcept { operator delete(p); }
-#pragma GCC diagnostic pop
 
 namespace carenav::hal::sim {
 namespace {
@@ -45,7 +27,7 @@ TEST(SimWorldAllocation, StepsScansAndSensorsDoNotAllocate) {
   SimWorld world(map, cfg, {1.5, 10.0, 0.0}, 7);
   LaserScan scan = world.make_scan_prototype();
   world.set_wheel_command(twist_to_wheels({0.8, 0.1}, cfg.robot.wheels));
-  const long before = g_allocations.load();
+  const long before = static_cast<long>(carenav::testing::thread_allocations());
   ASSERT_GT(before, 0) << "the counting operator new is not in use";
   for (int ms = 1; ms <= 20000; ++ms) {  // 20 s: reaches walls and people, so contacts are recorded too
     world.step(kNsPerMillisecond);
@@ -54,7 +36,7 @@ TEST(SimWorldAllocation, StepsScansAndSensorsDoNotAllocate) {
     if (ms % 100 == 0) (void)world.localisation_fix();
     (void)world.people();
   }
-  const long during = g_allocations.load() - before;
+  const long during = static_cast<long>(carenav::testing::thread_allocations()) - before;
   EXPECT_EQ(during, 0);
   EXPECT_GT(world.collision_count(), 0u);  // the capped collision store was exercised
 }

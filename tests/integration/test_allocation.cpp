@@ -2,64 +2,12 @@
 // operator new is counted while a stage ticks, through the whole simulated run.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <map>
-#include <new>
 #include <string>
 
+#include "allocation_counter.hpp"
 #include "carenav/rt/config_loader.hpp"
 #include "carenav/rt/controller.hpp"
-
-namespace {
-
-thread_local bool t_counting = false;
-std::atomic<std::uint64_t> g_allocations{0};
-
-void* counted_alloc(std::size_t n, std::size_t align = 0) {
-  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  void* p = nullptr;
-  if (align > alignof(std::max_align_t)) {
-    if (posix_memalign(&p, align, n == 0 ? 1 : n) != 0) p = nullptr;
-  } else {
-    p = std::malloc(n == 0 ? 1 : n);
-  }
-  return p;
-}
-
-}  // namespace
-
-// Replaceable global allocation functions (all throwing and nothrow forms). GCC
-// cannot see that these replace the pairing it checks, hence the pragma.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (void* p = counted_alloc(n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  if (void* p = counted_alloc(n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  if (void* p = counted_alloc(n, static_cast<std::size_t>(a))) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  if (void* p = counted_alloc(n, static_cast<std::size_t>(a))) return p;
-  throw std::bad_alloc();
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted_alloc(n); }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted_alloc(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace carenav {
 namespace {
@@ -67,14 +15,11 @@ namespace {
 /// Counts allocations per stage while that stage ticks.
 class CountingObserver final : public rt::StageObserver {
  public:
-  void before(const rt::Stage&) override {
-    start_ = g_allocations.load();
-    t_counting = true;
-  }
+  void before(const rt::Stage&) override { start_ = testing::thread_allocations(); }
   void after(const rt::Stage& s) override {
-    t_counting = false;
+    const std::uint64_t during = testing::thread_allocations() - start_;  // before the map may allocate
     auto& e = per_stage_[s.name()];
-    e.allocations += g_allocations.load() - start_;
+    e.allocations += during;
     ++e.ticks;
   }
   struct Entry {
@@ -88,12 +33,11 @@ class CountingObserver final : public rt::StageObserver {
 
 TEST(Allocation, HookCountsAllocations) {
   // The hook must see an allocation, or the test below proves nothing.
-  const auto before = g_allocations.load();
-  t_counting = true;
+  testing::AllocationScope scope;
   auto* p = new std::string(100, 'x');
-  t_counting = false;
+  const auto seen = scope.count();
   delete p;
-  EXPECT_GT(g_allocations.load(), before);
+  EXPECT_GT(seen, 0u);
 }
 
 TEST(Allocation, NoHeapAllocationInAnyStageAfterStart) {

@@ -11,8 +11,8 @@ carenav_test(test_planning
   LIBS carenav::planning
   LABELS planning)
 
-# Own executable: it replaces the global operator new.
+# Own executable: it links the counting operator new (tests/support).
 carenav_test(test_planning_no_alloc
   SOURCES test_planning_no_alloc.cpp
-  LIBS carenav::planning
+  LIBS carenav::planning carenav_test_alloc_hook
   LABELS planning)

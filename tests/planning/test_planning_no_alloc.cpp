@@ -8,34 +8,16 @@
 
 #include "carenav/planning/astar.hpp"
 #include "carenav/planning/dwa.hpp"
+#include "allocation_counter.hpp"
 #include "planning_test_worlds.hpp"
 
-namespace {
-long g_allocations = 0;
-bool g_counting = false;
-}  // namespace
-
-// GCC cannot see that these operators pair malloc with free on purpose.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace carenav::planning {
 namespace {
 
+/// Allocations on this thread since construction.
 struct Counting {
-  Counting() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~Counting() { g_counting = false; }
+  carenav::testing::AllocationScope scope;
 };
 
 void drive(Planner& planner, const Eigen::Vector2d& blob) {
@@ -59,7 +41,7 @@ void drive(Planner& planner, const Eigen::Vector2d& blob) {
     (void)planner.plan(w, 7 * kNsPerSecond);
     w.pose_valid = false;
     (void)planner.plan(w, 8 * kNsPerSecond);
-    allocations = g_allocations;
+    allocations = static_cast<long>(c.scope.count());
     replans = planner.global().replans();
   }
   EXPECT_EQ(allocations, 0);
@@ -95,7 +77,7 @@ TEST(NoAllocation, GoalsAndAStar) {
     (void)planner.set_goal({18.0, 1.6});
     (void)nf.compute({10.0, 2.0});
     (void)astar.plan({1.0, 1.0}, {18.0, 2.0}, path);
-    allocations = g_allocations;
+    allocations = static_cast<long>(c.scope.count());
   }
   EXPECT_EQ(allocations, 0);
 }
