@@ -76,6 +76,28 @@ TEST(Navigation, PatrolVisitsGoalsUntilDurationEnds) {
   EXPECT_TRUE(r.collisions.empty());
 }
 
+TEST(Navigation, RunsAmongReplayedRealPedestrians) {
+  const std::filesystem::path data = std::filesystem::path(CARENAV_SHARED_DATA_DIR) / "pedestrians/biwi_hotel.csv";
+  if (!std::filesystem::exists(data)) GTEST_SKIP() << "ETH/UCY data not found at " << data << "; skipping";
+  TempDir dir("replay");
+  // The hotel scene spans about x -3..4, y -10..4 m: shifted into a 16 m × 20 m hall.
+  const auto r = run_world(dir, testing::walled_box(16.0, 20.0),
+                           "start: {x: 1.0, y: 10.0, yaw_deg: 0}\n"
+                           "goals: [{x: 15.0, y: 10.0}]\n"
+                           "duration_s: 40\n"
+                           "stop_on_collision: false\n"
+                           "people:\n"
+                           "  max_people: 400\n"
+                           "  replays:\n"
+                           "    - {file: " + data.string() + ", translation: [8.0, 13.0], time_start_s: 0}\n");
+  EXPECT_NE(r.outcome, rt::Outcome::Running);
+  // The replayed people were there and moved: some paths have many samples.
+  std::size_t walked = 0;
+  for (const auto& p : r.recording.people) walked += p.size() > 20 ? 1u : 0u;
+  EXPECT_GE(walked, 5u);
+  EXPECT_GT(r.path_length_m, 3.0);
+}
+
 TEST(Navigation, UnreachableGoalIsAConfigurationError) {
   TempDir dir("unreachable");
   OccupancyGrid map = testing::walled_box(10.0, 4.0);
