@@ -152,7 +152,7 @@ void Controller::run_deterministic(const RunOptions& options) {
   check_end(p.virtual_clock.now());
 }
 
-void Controller::run_threads(const RunOptions& options, RunResult& result) {
+void Controller::run_threads(const RunOptions& options) {
   Parts& p = *parts_;
   const auto& rtc = cfg_.runtime;
   MonotonicClock clock;
@@ -236,18 +236,14 @@ void Controller::run_threads(const RunOptions& options, RunResult& result) {
   p.rt_settings = reporter.refusals() == 0
                       ? "all requested settings granted"
                       : std::to_string(reporter.refusals()) + " refused (" + first_refusal + ")";
-  result.realtime = true;
 }
 
 RunResult Controller::run(const RunOptions& options) {
   const auto w0 = std::chrono::steady_clock::now();
-  RunResult r;
-  if (options.realtime) run_threads(options, r);
+  if (options.realtime) run_threads(options);
   else run_deterministic(options);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  RunResult out = collect(options, wall);
-  out.realtime = r.realtime;
-  return out;
+  return collect(options, wall);
 }
 
 RunResult Controller::collect(const RunOptions& options, double wall_s) {

@@ -41,7 +41,7 @@ class Controller {
  private:
   struct Parts;
   void run_deterministic(const RunOptions& options);
-  void run_threads(const RunOptions& options, RunResult& result);
+  void run_threads(const RunOptions& options);
   RunResult collect(const RunOptions& options, double wall_s);
   bool check_end(TimeNs now);
 
