@@ -1,5 +1,6 @@
-# hal: device drivers and their simulated twins (DESIGN §2). For now: map files
-# and the simulator.
+# hal: device drivers and their simulated twins (DESIGN §2): map files, the
+# simulator, CAN (can/), the laser (laser/), cameras (camera/) and log files (log/).
+# Each device folder adds its sources and executables in its own sources.cmake.
 carenav_module(hal
   SOURCES
     src/map/map_file.cpp
@@ -16,3 +17,7 @@ carenav_module(hal
     src/sim/ziggurat.cpp
   PUBLIC_DEPS carenav::core ${OpenCV_LIBS}
   PRIVATE_DEPS yaml-cpp)
+
+foreach(part can laser camera log)
+  include(src/${part}/sources.cmake OPTIONAL)
+endforeach()

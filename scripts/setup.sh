@@ -12,6 +12,11 @@ packages=(
   libboost-dev                        # header-only utilities (lock-free building blocks)
   nlohmann-json3-dev                  # JSON summaries
   libccd-dev                          # convex collision tests (planning, later issues)
+  libopenni2-dev                      # depth cameras (OpenNI2; its Dummy device in tests)
+  libsystemd-dev                      # sd_notify / watchdog for the boot service
+  libzstd-dev                         # MCAP chunk compression
+  systemd                             # systemd-analyze verify in the service tests
+  clang libclang-rt-14-dev            # libFuzzer targets (fuzz preset)
   libgtest-dev libgmock-dev           # unit and integration tests
   libbenchmark-dev                    # microbenchmarks
 )

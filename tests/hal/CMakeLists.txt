@@ -15,3 +15,9 @@ carenav_test(test_hal
 
 # Own executable: it links the counting operator new (tests/support).
 carenav_test(test_hal_allocation SOURCES test_sim_world_allocation.cpp LIBS carenav::hal carenav_test_alloc_hook)
+
+foreach(dir can laser camera log)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -19,6 +19,11 @@ struct RunOptions {
   const std::atomic<bool>* stop = nullptr;   ///< set by a signal handler to stop cleanly
   std::function<void(const std::string&)> log;  ///< status lines (real-time mode prints one a second)
   StageObserver* observer = nullptr;     ///< deterministic mode: hooks around each stage tick (tests)
+  /// Service hooks (systemd notify), called from the main thread only:
+  std::function<void()> on_ready;        ///< once: the HAL is up and the first planner cycle has run
+  std::function<void()> on_healthy;      ///< about once a second while the planner loop is healthy (watchdog)
+  std::function<void(const std::string&)> on_status;  ///< a one-line status for the service manager
+  std::function<void()> on_stopping;     ///< once: a stop was requested and shutdown begins
 };
 
 class Controller {
