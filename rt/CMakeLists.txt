@@ -10,6 +10,7 @@ set(RT_CONTROLLER_SOURCES
   # --- controller assembly, configuration loading, reports ---
   src/version.cpp
   src/doorbell.cpp
+  src/safety_latch.cpp
   src/scheduler.cpp
   src/yaml_reader.cpp
   src/config_loader.cpp

@@ -178,8 +178,7 @@ void Controller::run_threads(const RunOptions& options) {
         const TimeNs deadline = loop.wait_next();
         stage.tick(deadline - t0);
         if (loop.end_cycle() && is_planner) {
-          p.drive->latch_safe_stop();
-          p.planning->finish(Outcome::SafeStop, deadline - t0);
+          p.wiring.safety.latch(SafeReason::kPlannerOverruns, "consecutive planner overruns", deadline - t0);
         }
       }
       if (is_planner) {
@@ -281,6 +280,11 @@ RunResult Controller::collect(const RunOptions& options, double wall_s) {
   r.rejected_fixes = es.rejected_fixes;
   r.command_hash = p.planning->command_hash();
   r.rt_settings = p.rt_settings;
+  if (p.wiring.safety.latched()) {
+    r.safe_reason = to_string(p.wiring.safety.reason());
+    r.safe_detail = p.wiring.safety.detail();
+    r.safe_time_s = to_seconds(p.wiring.safety.time());
+  }
   r.goals = cfg_.goals;
   r.start = cfg_.start;
   return r;

@@ -59,6 +59,18 @@ std::string summary_json(const RunResult& r) {
   j["rejected_inputs"] = {
       {"scans", r.rejected_scans}, {"wheel_states", r.rejected_wheel_states}, {"fixes", r.rejected_fixes}};
   j["watchdog_trips"] = r.watchdog_trips;
+  if (!r.safe_reason.empty()) {
+    j["safe_state"] = {{"reason", r.safe_reason}, {"detail", r.safe_detail}, {"time_s", r.safe_time_s}};
+  }
+  auto devices = nlohmann::ordered_json::array();
+  for (const auto& d : r.devices) {
+    nlohmann::ordered_json dj = {{"name", d.name},     {"state", d.state},   {"samples", d.samples},
+                                 {"rate_hz", d.rate_hz}, {"drops", d.drops}, {"errors", d.errors},
+                                 {"last_error", d.last_error}};
+    for (const auto& [k, v] : d.counters) dj["counters"][k] = v;
+    devices.push_back(std::move(dj));
+  }
+  j["devices"] = std::move(devices);
   j["realtime_settings"] = r.rt_settings;
   j["command_stream_hash"] = hex64(r.command_hash);
   return j.dump(2) + "\n";
@@ -93,6 +105,18 @@ void print_report(const RunResult& r, std::ostream& os) {
                 static_cast<unsigned long long>(r.drops_scans), static_cast<unsigned long long>(r.drops_wheel_states),
                 static_cast<unsigned long long>(r.drops_fixes), static_cast<unsigned long long>(r.watchdog_trips));
   os << line;
+  if (!r.safe_reason.empty()) {
+    std::snprintf(line, sizeof line, "  SAFE STATE at %.2f s: %s (%s)\n", r.safe_time_s, r.safe_reason.c_str(),
+                  r.safe_detail.c_str());
+    os << line;
+  }
+  for (const auto& d : r.devices) {
+    std::snprintf(line, sizeof line, "  device %s: %s, %llu samples at %.1f Hz, %llu drops, %llu errors%s%s\n",
+                  d.name.c_str(), d.state.c_str(), static_cast<unsigned long long>(d.samples), d.rate_hz,
+                  static_cast<unsigned long long>(d.drops), static_cast<unsigned long long>(d.errors),
+                  d.last_error.empty() ? "" : ", last error: ", d.last_error.c_str());
+    os << line;
+  }
   std::snprintf(line, sizeof line, "  simulated %.1f s in %.2f s wall (%.0fx); command stream hash %s\n", r.sim_time_s,
                 r.wall_time_s, r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0, hex64(r.command_hash).c_str());
   os << line;

@@ -73,6 +73,7 @@ void PlannerStage::advance_goal(TimeNs now) {
 void PlannerStage::tick(TimeNs now) {
   const TimeNs t0 = monotonic_now();
   ++stats_.cycles;
+  if (wiring_.safety.latched()) finish(Outcome::SafeStop, now);
   if (outcome() != Outcome::Running) {
     publish(now, {}, planning::PlanStatus::Stopped);
   } else if (wiring_.snapshot.fetch() || wiring_.snapshot.version() > 0) {

@@ -2,6 +2,7 @@
 // What a run produced, for the JSON summary, the human report and the tests.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "carenav/hal/sim/sim_world.hpp"
@@ -15,6 +16,18 @@ struct Percentiles {
   std::uint64_t count = 0;
 };
 Percentiles percentiles_of(const LatencyHistogram& h);
+
+/// One device's health at the end of a run (laser, drives, cameras).
+struct DeviceReport {
+  std::string name;
+  std::string state;             ///< e.g. "operation_enabled", "ok", "stale", "fault"
+  std::uint64_t samples = 0;     ///< scans, frames or feedback PDOs received
+  double rate_hz = 0.0;          ///< measured over the run
+  std::uint64_t drops = 0;       ///< lost or skipped samples
+  std::uint64_t errors = 0;      ///< corrupt, malformed or failed I/O, counted and skipped
+  std::string last_error;
+  std::vector<std::pair<std::string, std::uint64_t>> counters;  ///< device-specific counters
+};
 
 struct RunResult {
   Outcome outcome = Outcome::Running;
@@ -41,6 +54,10 @@ struct RunResult {
   std::uint64_t rejected_scans = 0, rejected_wheel_states = 0, rejected_fixes = 0;
   std::uint64_t command_hash = 0;
   std::string rt_settings;       ///< what the real-time settings achieved
+  std::string safe_reason;       ///< SafeReason name if the safety latch was set, else empty
+  std::string safe_detail;       ///< what latched it
+  double safe_time_s = -1.0;     ///< controller time of the latch
+  std::vector<DeviceReport> devices;
   SimRecording recording;        ///< ground truth for the picture
   std::vector<Goal> goals;
   Pose2 start;

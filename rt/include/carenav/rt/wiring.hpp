@@ -7,6 +7,7 @@
 #include "carenav/estimation/world_snapshot.hpp"
 #include "carenav/rt/doorbell.hpp"
 #include "carenav/rt/mailbox.hpp"
+#include "carenav/rt/safety_latch.hpp"
 #include "carenav/rt/spsc_queue.hpp"
 
 namespace carenav::rt {
@@ -27,7 +28,8 @@ struct Wiring {
   Doorbell estimation_bell;                    ///< rung after any push above
   Mailbox<estimation::WorldSnapshot> snapshot; ///< estimation → planner
   Mailbox<VelocityCommand> command;            ///< planner → actuation
-  Mailbox<WheelCommand> wheel_command;         ///< actuation → drives (simulated wheels here)
+  Mailbox<WheelCommand> wheel_command;         ///< actuation → drives (CAN or the simulated wheels)
+  SafetyLatch safety;                          ///< latched safe state, set by any stage
 
   std::uint64_t total_drops() const { return scans.drops() + wheel_states.drops() + fixes.drops(); }
 };

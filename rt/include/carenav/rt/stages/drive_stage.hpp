@@ -26,9 +26,8 @@ class DriveStage final : public Stage {
   /// Real-time safe.
   void tick(TimeNs now) override;
 
-  /// Latches the safe state: wheels ramp to zero and stay there. Any thread.
-  void latch_safe_stop() { safe_stop_.store(true, std::memory_order_release); }
-  bool safe_stopped() const { return safe_stop_.load(std::memory_order_acquire); }
+  /// The wheels ramp to zero and stay there once the wiring's safety latch is set.
+  bool safe_stopped() const { return wiring_.safety.latched(); }
   std::uint64_t watchdog_trips() const { return watchdog_trips_.load(std::memory_order_relaxed); }
   const Twist2& applied() const { return applied_; }
 
@@ -37,7 +36,6 @@ class DriveStage final : public Stage {
   DriveStageConfig cfg_;
   Twist2 applied_;
   bool timed_out_ = false;
-  std::atomic<bool> safe_stop_{false};
   std::atomic<std::uint64_t> watchdog_trips_{0};
 };
 
