@@ -10,6 +10,7 @@ option(CARENAV_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CARENAV_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
 include(cmake/Warnings.cmake)
+include(cmake/Systemd.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)

@@ -22,12 +22,14 @@ set(RT_CONTROLLER_SOURCES
   src/controller.cpp
   src/report.cpp
   src/cli.cpp
+  src/service_notifier.cpp
 )
 carenav_module(rt
   SOURCES ${RT_PRIMITIVE_SOURCES} ${RT_CONTROLLER_SOURCES}
   PUBLIC_DEPS carenav::core carenav::hal carenav::estimation carenav::planning Threads::Threads Boost::headers
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(carenav_rt PRIVATE CARENAV_VERSION="${PROJECT_VERSION}")
+target_link_libraries(carenav_rt PRIVATE PkgConfig::SYSTEMD)
 add_executable(carenav app/main.cpp)
 target_link_libraries(carenav PRIVATE carenav::rt carenav_warnings)
 install(TARGETS carenav RUNTIME DESTINATION bin)
