@@ -1,0 +1,116 @@
+// config/carenav.service: systemd-analyze verify (with ExecStart pointing at the
+// built binary, since verify checks that the executable exists), the settings
+// the controller's behaviour relies on, and the security exposure.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <sys/wait.h>
+
+#include "carenav/rt/cli.hpp"
+
+namespace carenav {
+namespace {
+
+struct Run {
+  int code;
+  std::string output;
+};
+
+Run shell(const std::string& cmd) {
+  FILE* f = popen((cmd + " 2>&1").c_str(), "r");
+  if (f == nullptr) return {-1, "popen failed"};
+  std::string out;
+  std::array<char, 512> buf{};
+  while (std::fgets(buf.data(), buf.size(), f) != nullptr) out += buf.data();
+  const int st = pclose(f);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+std::string read_unit() {
+  std::ifstream in(std::string(CARENAV_SOURCE_DIR) + "/config/carenav.service");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool have_systemd_analyze() { return shell("command -v systemd-analyze").code == 0; }
+
+// A copy of the unit in a fresh folder, ExecStart on the built binary.
+class UnitCopy {
+ public:
+  UnitCopy() {
+    dir_ = std::filesystem::temp_directory_path() / ("carenav-unit-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    std::string unit = read_unit();
+    unit = std::regex_replace(unit, std::regex("ExecStart=/usr/bin/carenav"), std::string("ExecStart=") + CARENAV_BIN);
+    std::ofstream(path()) << unit;
+  }
+  ~UnitCopy() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  std::filesystem::path path() const { return dir_ / "carenav.service"; }
+
+ private:
+  std::filesystem::path dir_;
+};
+
+TEST(UnitFile, SystemdAnalyzeVerifyIsClean) {
+  if (!have_systemd_analyze()) GTEST_SKIP() << "systemd-analyze not installed (Debian package systemd): unit not verified";
+  UnitCopy unit;
+  const auto r = shell("systemd-analyze verify --man=no " + unit.path().string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  // verify also loads the units ours refers to (multi-user.target, ...) and may
+  // complain about the host's; only lines about our unit count.
+  std::istringstream lines(r.output);
+  for (std::string l; std::getline(lines, l);) {
+    EXPECT_EQ(l.find("carenav"), std::string::npos) << "systemd-analyze verify: " << l;
+  }
+}
+
+TEST(UnitFile, VerifyCatchesABrokenUnit) {
+  // The check above can fail: a typo'd key is reported against our unit.
+  if (!have_systemd_analyze()) GTEST_SKIP() << "systemd-analyze not installed";
+  UnitCopy unit;
+  std::ofstream(unit.path(), std::ios::app) << "\n[Service]\nWatchdogSecs=3s\n";
+  const auto r = shell("systemd-analyze verify --man=no " + unit.path().string());
+  EXPECT_NE(r.output.find("carenav.service"), std::string::npos) << r.output;
+}
+
+TEST(UnitFile, SettingsTheControllerReliesOn) {
+  const std::string unit = read_unit();
+  for (const char* line : {"Type=notify", "NotifyAccess=main", "Restart=on-failure", "KillSignal=SIGTERM",
+                           "RestrictRealtime=no", "NoNewPrivileges=yes", "ProtectSystem=strict",
+                           "ExecStart=/usr/bin/carenav --config /etc/carenav/carenav.yaml --realtime"}) {
+    EXPECT_NE(unit.find(std::string("\n") + line), std::string::npos) << line;
+  }
+  // Configuration errors must not restart in a loop: the unit names main's exit code.
+  EXPECT_NE(unit.find("\nRestartPreventExitStatus=" + std::to_string(rt::kExitUsage) + "\n"), std::string::npos);
+  // A watchdog, and one the 1 Hz on_healthy pings (rate-limited to half the period) can feed.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(unit, m, std::regex("\nWatchdogSec=([0-9]+)s\n")));
+  EXPECT_GE(std::stoi(m[1].str()), 3);
+  ASSERT_TRUE(std::regex_search(unit, m, std::regex("\nTimeoutStopSec=([0-9]+)s\n")));
+  EXPECT_GE(std::stoi(m[1].str()), 5);  // the wheel ramp-down and the report
+}
+
+TEST(UnitFile, SecurityExposureStaysLow) {
+  if (!have_systemd_analyze()) GTEST_SKIP() << "systemd-analyze not installed";
+  UnitCopy unit;
+  if (shell("systemd-analyze security --help | grep -q -- --offline").code != 0) {
+    GTEST_SKIP() << "this systemd-analyze has no `security --offline` (systemd < 250)";
+  }
+  // Exit status is non-zero above the threshold (exposure x10); 2.3 today.
+  const auto r = shell("systemd-analyze security --offline=yes --threshold=30 --no-pager " + unit.path().string());
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("Overall exposure level for carenav.service"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace carenav
