@@ -29,7 +29,7 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/maps/ DESTINATION share/carenav/m
 set(CARENAV_DEFAULT_CONFIG "${PROJECT_SOURCE_DIR}/config/sim.yaml" CACHE FILEPATH
     "configuration installed as /etc/carenav/carenav.yaml")
 
-install(CODE "
+string(CONCAT CARENAV_INSTALL_CODE "
   set(_src \"${PROJECT_SOURCE_DIR}\")
   set(_stage \"${PROJECT_BINARY_DIR}/install-staging\")
   set(_default_config \"${CARENAV_DEFAULT_CONFIG}\")
@@ -63,3 +63,4 @@ install(CODE "
   file(WRITE "${_stage}/carenav.service" "${_unit}")
   file(INSTALL DESTINATION "${_unitdir}" TYPE FILE FILES "${_stage}/carenav.service")
 ]])
+install(CODE "${CARENAV_INSTALL_CODE}")
