@@ -6,13 +6,15 @@ set(CPACK_PACKAGE_NAME carenav)
 set(CPACK_PACKAGE_VENDOR "carenav project")
 set(CPACK_PACKAGE_CONTACT "carenav maintainers <carenav@example.org>")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "navigation controller for an assistive robot")
-set(CPACK_PACKAGE_DESCRIPTION
-    "carenav drives a mobile assistive robot among people: laser, depth and IR cameras in,\n"
-    "wheel commands over CAN out. Runs at boot as carenav.service (systemd, Type=notify).")
+set(CPACK_PACKAGE_DESCRIPTION "carenav drives a mobile assistive robot among people: laser, depth and IR \
+cameras in, wheel commands over CAN out. It runs at boot as carenav.service (systemd, Type=notify).")
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_GENERATOR DEB)
-# Absolute destinations (/etc/carenav, /lib/systemd/system) go through DESTDIR.
+# Absolute destinations (/etc/carenav, /lib/systemd/system) go through DESTDIR;
+# with DESTDIR, CPack installs with CMAKE_INSTALL_PREFIX=CPACK_INSTALL_PREFIX,
+# so both say /usr whatever the build's own CMAKE_INSTALL_PREFIX is.
 set(CPACK_SET_DESTDIR ON)
+set(CPACK_INSTALL_PREFIX /usr)
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_STRIP_FILES ON)
 
