@@ -24,12 +24,15 @@ endforeach()
 
 # The default configuration names the installed map by its absolute path; the
 # unit names this prefix's binary and configuration.
+# string(FIND), not MATCHES: the prefix is a path, not a regular expression.
 file(READ "${PREFIX}/etc/carenav/carenav.yaml" etc_yaml)
-if(NOT etc_yaml MATCHES "\nmap: ${PREFIX}/share/carenav/maps/ward.yaml")
+string(FIND "${etc_yaml}" "\nmap: ${PREFIX}/share/carenav/maps/ward.yaml\n" at)
+if(at LESS 0)
   string(APPEND failures "etc/carenav/carenav.yaml: map not made absolute:\n${etc_yaml}\n")
 endif()
 file(READ "${PREFIX}/lib/systemd/system/carenav.service" unit)
-if(NOT unit MATCHES "\nExecStart=${PREFIX}/bin/carenav --config ${PREFIX}/etc/carenav/carenav.yaml --realtime")
+string(FIND "${unit}" "\nExecStart=${PREFIX}/bin/carenav --config ${PREFIX}/etc/carenav/carenav.yaml --realtime" at)
+if(at LESS 0)
   string(APPEND failures "installed unit: ExecStart not rewritten for the prefix\n")
 endif()
 
