@@ -6,5 +6,6 @@ carenav_module(estimation
     src/localisation/pose_estimator.cpp
     src/obstacles/distance_transform.cpp
     src/obstacles/obstacle_layer.cpp
+    src/obstacles/depth_points.cpp
     src/estimation_pipeline.cpp
   PUBLIC_DEPS carenav::core)
