@@ -17,3 +17,14 @@ add_executable(carenav-candump app/carenav_candump.cpp)
 target_link_libraries(carenav-candump PRIVATE carenav::hal carenav_warnings)
 install(TARGETS carenav-canbus carenav-candump RUNTIME DESTINATION bin)
 # --- end can-bus ---
+# --- CANopen / CiA 402: codec, state machine, client, drive emulator (cia402) ---
+target_sources(carenav_hal PRIVATE
+  src/can/canopen_codec.cpp
+  src/can/cia402_state_machine.cpp
+  src/can/cia402_client.cpp
+  src/can/object_dictionary.cpp
+  src/can/drive_emulator.cpp)
+add_executable(carenav-drive-emulator app/carenav_drive_emulator.cpp)
+target_link_libraries(carenav-drive-emulator PRIVATE carenav::hal carenav_warnings)
+install(TARGETS carenav-drive-emulator RUNTIME DESTINATION bin)
+# --- end cia402 ---
