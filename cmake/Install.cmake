@@ -7,7 +7,9 @@
 #   P/share/carenav/*.yaml                the shipped configurations (config/*.yaml)
 #   P/share/carenav/maps/                 the maps (config/maps/)
 #   /etc/carenav/carenav.yaml             the default configuration (P/etc/... unless P is /usr)
-#   /lib/systemd/system/carenav.service   the unit (P/lib/systemd/system unless P is /usr)
+#   /lib/systemd/system/carenav*.service  the units (P/lib/systemd/system unless P is /usr):
+#                                         carenav, and the bench units carenav-canbus and
+#                                         carenav-drive-emulator (installed, not enabled)
 #
 # share/carenav mirrors config/: config_loader resolves relative paths in a
 # YAML file (map:, people.replay.file:) against the file's own folder, so
@@ -56,11 +58,14 @@ string(CONCAT CARENAV_INSTALL_CODE "
        "${_yaml}")
   file(INSTALL DESTINATION "${_etc}" TYPE FILE FILES "${_stage}/carenav.yaml")
 
-  # The unit, with ExecStart and the configuration path for this prefix.
-  file(READ "${_src}/config/carenav.service" _unit)
-  string(REPLACE "/usr/bin/carenav" "${CMAKE_INSTALL_PREFIX}/bin/carenav" _unit "${_unit}")
-  string(REPLACE "/etc/carenav/" "${_etc}/" _unit "${_unit}")
-  file(WRITE "${_stage}/carenav.service" "${_unit}")
-  file(INSTALL DESTINATION "${_unitdir}" TYPE FILE FILES "${_stage}/carenav.service")
+  # The units (carenav, and the bench ones: virtual CAN bus, drive emulator),
+  # with ExecStart and the configuration path for this prefix.
+  foreach(_name carenav.service carenav-canbus.service carenav-drive-emulator.service)
+    file(READ "${_src}/config/${_name}" _unit)
+    string(REPLACE "=/usr/bin/carenav" "=${CMAKE_INSTALL_PREFIX}/bin/carenav" _unit "${_unit}")
+    string(REPLACE "/etc/carenav/" "${_etc}/" _unit "${_unit}")
+    file(WRITE "${_stage}/${_name}" "${_unit}")
+    file(INSTALL DESTINATION "${_unitdir}" TYPE FILE FILES "${_stage}/${_name}")
+  endforeach()
 ]])
 install(CODE "${CARENAV_INSTALL_CODE}")

@@ -13,6 +13,17 @@ add_dependencies(test_service_process carenav)
 carenav_test(test_unit_file SOURCES test_unit_file.cpp LIBS carenav::rt LABELS service)
 target_compile_definitions(test_unit_file PRIVATE CARENAV_BIN="$<TARGET_FILE:carenav>")
 add_dependencies(test_unit_file carenav)
+# The bench units' executables (hal/can), when built: verify needs ExecStart to exist.
+foreach(tool carenav-canbus carenav-drive-emulator)
+  string(TOUPPER "${tool}" def)
+  string(REPLACE "-" "_" def "${def}_BIN")
+  if(TARGET ${tool})
+    target_compile_definitions(test_unit_file PRIVATE ${def}="$<TARGET_FILE:${tool}>")
+    add_dependencies(test_unit_file ${tool})
+  else()
+    target_compile_definitions(test_unit_file PRIVATE ${def}="")
+  endif()
+endforeach()
 
 # Installs the whole build, so it needs everything built (ctest after a full build).
 add_test(NAME service_install

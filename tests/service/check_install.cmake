@@ -11,7 +11,8 @@ endif()
 
 set(failures "")
 foreach(f bin/carenav share/carenav/sim.yaml share/carenav/maps/ward.yaml share/carenav/maps/ward.pgm
-          etc/carenav/carenav.yaml lib/systemd/system/carenav.service)
+          etc/carenav/carenav.yaml lib/systemd/system/carenav.service
+          lib/systemd/system/carenav-canbus.service lib/systemd/system/carenav-drive-emulator.service)
   if(NOT EXISTS "${PREFIX}/${f}")
     string(APPEND failures "missing ${PREFIX}/${f}\n")
   endif()
@@ -47,14 +48,20 @@ foreach(cfg "${PREFIX}/etc/carenav/carenav.yaml" "${PREFIX}/share/carenav/sim.ya
   endif()
 endforeach()
 
-# The installed unit, whose ExecStart exists now, verifies too.
+# The installed units, whose ExecStart binaries exist now, verify too.
 find_program(SYSTEMD_ANALYZE systemd-analyze)
 if(SYSTEMD_ANALYZE)
-  execute_process(COMMAND "${SYSTEMD_ANALYZE}" verify --man=no "${PREFIX}/lib/systemd/system/carenav.service"
-                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0 OR "${out}${err}" MATCHES "carenav")
-    string(APPEND failures "systemd-analyze verify on the installed unit:\n${out}${err}\n")
-  endif()
+  foreach(name carenav carenav-canbus carenav-drive-emulator)
+    if(NOT EXISTS "${PREFIX}/bin/${name}")
+      message(STATUS "${name} not built: ${name}.service not verified")
+      continue()
+    endif()
+    execute_process(COMMAND "${SYSTEMD_ANALYZE}" verify --man=no "${PREFIX}/lib/systemd/system/${name}.service"
+                    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+    if(NOT rc EQUAL 0 OR "${out}${err}" MATCHES "carenav")
+      string(APPEND failures "systemd-analyze verify on the installed ${name}.service:\n${out}${err}\n")
+    endif()
+  endforeach()
 else()
   message(STATUS "systemd-analyze not installed: installed unit not verified")
 endif()

@@ -31,48 +31,74 @@ Run shell(const std::string& cmd) {
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
 
-std::string read_unit() {
-  std::ifstream in(std::string(CARENAV_SOURCE_DIR) + "/config/carenav.service");
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }
+std::string read_unit(const std::string& name = "carenav.service") {
+  return read_text(std::string(CARENAV_SOURCE_DIR) + "/config/" + name);
+}
 
 bool have_systemd_analyze() { return shell("command -v systemd-analyze").code == 0; }
 
-// A copy of the unit in a fresh folder, ExecStart on the built binary.
+// The unit's executable in this build ("" when that target is not built).
+std::string built_binary(const std::string& unit) {
+  if (unit == "carenav.service") return CARENAV_BIN;
+  if (unit == "carenav-canbus.service") return CARENAV_CANBUS_BIN;
+  if (unit == "carenav-drive-emulator.service") return CARENAV_DRIVE_EMULATOR_BIN;
+  return {};
+}
+
+// A copy of a unit in a fresh folder, ExecStart on the built binary.
 class UnitCopy {
  public:
-  UnitCopy() {
+  explicit UnitCopy(const std::string& name = "carenav.service") : name_(name) {
     dir_ = std::filesystem::temp_directory_path() / ("carenav-unit-" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
-    std::string unit = read_unit();
-    unit = std::regex_replace(unit, std::regex("ExecStart=/usr/bin/carenav"), std::string("ExecStart=") + CARENAV_BIN);
+    std::string unit = read_unit(name);
+    unit = std::regex_replace(unit, std::regex("\nExecStart=/usr/bin/[a-z-]+ "), "\nExecStart=" + built_binary(name) + " ");
     std::ofstream(path()) << unit;
   }
   ~UnitCopy() {
     std::error_code ec;
     std::filesystem::remove_all(dir_, ec);
   }
-  std::filesystem::path path() const { return dir_ / "carenav.service"; }
+  std::filesystem::path path() const { return dir_ / name_; }
 
  private:
+  std::string name_;
   std::filesystem::path dir_;
 };
 
-TEST(UnitFile, SystemdAnalyzeVerifyIsClean) {
+class EveryUnit : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryUnit, SystemdAnalyzeVerifyIsClean) {
   if (!have_systemd_analyze()) GTEST_SKIP() << "systemd-analyze not installed (Debian package systemd): unit not verified";
-  UnitCopy unit;
+  if (built_binary(GetParam()).empty()) GTEST_SKIP() << GetParam() << ": its executable is not built here";
+  UnitCopy unit(GetParam());
   const auto r = shell("systemd-analyze verify --man=no " + unit.path().string());
   EXPECT_EQ(r.code, 0) << r.output;
   // verify also loads the units ours refers to (multi-user.target, ...) and may
-  // complain about the host's; only lines about our unit count.
+  // complain about the host's; only lines about ours (named carenav*) count.
   std::istringstream lines(r.output);
   for (std::string l; std::getline(lines, l);) {
     EXPECT_EQ(l.find("carenav"), std::string::npos) << "systemd-analyze verify: " << l;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Units, EveryUnit,
+                         ::testing::Values("carenav.service", "carenav-canbus.service",
+                                           "carenav-drive-emulator.service"),
+                         [](const ::testing::TestParamInfo<std::string>& param_info) {
+                           std::string n = param_info.param.substr(0, param_info.param.find('.'));
+                           for (char& c : n) {
+                             if (c == '-') c = '_';
+                           }
+                           return n;
+                         });
 
 TEST(UnitFile, VerifyCatchesABrokenUnit) {
   // The check above can fail: a typo'd key is reported against our unit.
