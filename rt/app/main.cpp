@@ -1,5 +1,6 @@
 // carenav: the navigation controller's entry point (the service's ExecStart).
 #include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -87,6 +88,12 @@ int main(int argc, char** argv) {
     std::cerr << "carenav: configuration error\n" << e.what() << "\n";
     service.status("configuration error in " + opts->config);
     return kExitUsage;
+  } catch (const std::exception& e) {
+    // Anything else at start-up (a device that does not open, no memory) may
+    // pass: exit 1, and Restart=on-failure tries again.
+    std::cerr << "carenav: start-up failure: " << e.what() << "\n";
+    service.status(std::string("start-up failure: ") + e.what());
+    return kExitFailure;
   }
 
   RunOptions run;
