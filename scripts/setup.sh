@@ -39,3 +39,22 @@ echo "setup: installing ${missing[*]}"
 $SUDO apt-get update -qq
 DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 echo "setup: done"
+
+# --- mcap-validate (tools/mcap-validate): node packages for the MCAP validator ctests ---
+# Installs node/npm from Debian only when missing; runs `npm ci` only when
+# node_modules is missing or older than the lockfile. Quiet when nothing to do.
+mcap_validate_dir="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools/mcap-validate"
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  mcap_sudo=""
+  if [ "$(id -u)" -ne 0 ]; then mcap_sudo="sudo"; fi
+  echo "setup: installing nodejs npm"
+  $mcap_sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $mcap_sudo apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+if [ ! -d "$mcap_validate_dir/node_modules" ] ||
+   [ "$mcap_validate_dir/package-lock.json" -nt "$mcap_validate_dir/node_modules" ]; then
+  echo "setup: npm ci --prefix tools/mcap-validate"
+  npm ci --prefix "$mcap_validate_dir" --no-audit --no-fund --loglevel=error >/dev/null
+  touch "$mcap_validate_dir/node_modules"
+fi
+# --- end mcap-validate ---

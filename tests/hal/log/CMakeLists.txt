@@ -11,7 +11,7 @@ carenav_test(test_hal_log_allocation
 
 add_executable(mcap_fixture mcap_fixture.cpp)
 target_link_libraries(mcap_fixture PRIVATE carenav::hal nlohmann_json::nlohmann_json carenav_warnings)
-set(_mcap_dir ${CMAKE_CURRENT_BINARY_DIR}/mcap_fixture)
+set(_mcap_dir ${CMAKE_CURRENT_BINARY_DIR}/mcap_files)
 add_test(NAME hal.log.mcap_fixture COMMAND mcap_fixture ${_mcap_dir})
 set_tests_properties(hal.log.mcap_fixture PROPERTIES FIXTURES_SETUP carenav_mcap_files LABELS hal)
 
@@ -36,7 +36,7 @@ add_test(NAME hal.log.mcap_node_validate_rejects_flipped_byte
 add_test(NAME hal.log.mcap_node_validate_rejects_wrong_count
          COMMAND ${_node} ${_validate} ${_mcap_dir}/log_none.mcap ${_mcap_dir}/wrong_count.expected.json)
 set_tests_properties(hal.log.mcap_node_validate_rejects_flipped_byte PROPERTIES
-  FIXTURES_REQUIRED carenav_mcap_files LABELS hal TIMEOUT 120 PASS_REGULAR_EXPRESSION "CRC mismatch")
+  FIXTURES_REQUIRED carenav_mcap_files LABELS hal TIMEOUT 120 PASS_REGULAR_EXPRESSION "chunk at [0-9]+: CRC mismatch")
 set_tests_properties(hal.log.mcap_node_validate_rejects_wrong_count PROPERTIES
   FIXTURES_REQUIRED carenav_mcap_files LABELS hal TIMEOUT 120
   PASS_REGULAR_EXPRESSION "/scan: [0-9]+ messages, expected [0-9]+")

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
         std::string bytes(std::filesystem::file_size(dir / "log_none.mcap"), '\0');
         std::ifstream in(dir / "log_none.mcap", std::ios::binary);
         in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-        const std::size_t at = bytes.find("\"ranges\"");
+        const std::size_t at = bytes.find("\"ranges\":[");  // in a message, not the schema
         if (at == std::string::npos) throw std::runtime_error("no scan message in the fixture");
         bytes[at + 1] = 'R';
         save(dir / "flipped.mcap", bytes);
