@@ -56,6 +56,23 @@ planner:
   global: {lookahead: 1.5, clearance_distance: 0.8, clearance_weight: 2.0, blocked_cycles_to_replan: 10}
   dwa: {nv: 15, nw: 21, horizon_s: 3.0, dt_s: 0.1, v_max: 0.8, w_max: 1.2, acc_v: 0.8, acc_w: 2.0}
 
+drives:                    # CiA 402 wheel drives on CAN (DESIGN §3)
+  backend: can             # can | direct (simulated wheels without a bus: planner tests only)
+  bus: inprocess           # inprocess: virtual bus + emulated drives in this process;
+                           # virtual:/run/carenav/canbus.sock (carenav-canbus) | socketcan:can0 (the robot)
+  left_node_id: 1
+  right_node_id: 2
+  operation_mode: 3        # 3 profile velocity, 9 cyclic synchronous velocity
+  counts_per_rev: 4096     # motor encoder increments per revolution
+  gear_motor_revs: 16      # gear ratio 16:1
+  profile_acceleration: 20.0     # rad/s² at the wheel
+  profile_deceleration: 20.0     # rad/s²
+  quick_stop_deceleration: 40.0  # rad/s²
+  sync_rate: 100           # Hz
+  drive_heartbeat_ms: 50   # the drives' heartbeat; lost after 3 periods
+  controller_heartbeat_ms: 50    # ours; the drives quick-stop after 3 periods without it
+  emulator: {motor_time_constant: 0.05, seed: 1}
+
 runtime:
   planner_rate_hz: 10
   drive_rate_hz: 100

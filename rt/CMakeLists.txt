@@ -19,6 +19,8 @@ set(RT_CONTROLLER_SOURCES
   src/stages/estimation_stage.cpp
   src/stages/planner_stage.cpp
   src/stages/drive_stage.cpp
+  src/stages/can_bus_stage.cpp
+  src/emulated_drives.cpp
   src/controller.cpp
   src/report.cpp
   src/cli.cpp

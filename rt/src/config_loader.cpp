@@ -1,6 +1,8 @@
 #include "carenav/rt/config_loader.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 #include <yaml-cpp/yaml.h>
@@ -221,6 +223,7 @@ void read_runtime(YamlMap m, RuntimeConfig& r) {
   m.get("stale_laser_periods", r.stale_laser_periods);
   m.get("ramp_decel_v", r.ramp_decel_v);
   m.get("ramp_decel_w", r.ramp_decel_w);
+  m.get("end_on_safe_state", r.end_on_safe_state);
   m.get("lock_memory", r.process.lock_memory);
   YamlMap threads = m.child("threads");
   read_thread(threads.child("planner"), r.planner_thread);
@@ -228,6 +231,73 @@ void read_runtime(YamlMap m, RuntimeConfig& r) {
   read_thread(threads.child("drive"), r.drive_thread);
   read_thread(threads.child("sim"), r.sim_thread);
   threads.finish();
+  m.finish();
+}
+
+/// An integer key read wide and range-checked before narrowing (yaml-cpp reads
+/// uint8_t as a character and wraps negative numbers into unsigned types).
+template <class T>
+void get_int(YamlMap& m, const std::string& key, T& out, std::int64_t lo, std::int64_t hi) {
+  if (!m.has(key)) return;
+  std::int64_t v = static_cast<std::int64_t>(out);
+  m.get(key, v);
+  if (v < lo || v > hi) {
+    m.fail(key, std::to_string(v), "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  out = static_cast<T>(v);
+}
+
+void read_drive_fault(YamlMap m, DriveFaultEvent& f) {
+  m.require("at_s", f.at_s);
+  m.require("kind", f.kind);
+  m.get("node", f.node);
+  m.get("value", f.value);
+  m.finish();
+}
+
+// Keys are the DriveBusConfig field names, so validation messages name the YAML key.
+void read_drives(YamlMap m, DrivesConfig& d) {
+  auto& c = d.can;
+  m.get("backend", d.backend);
+  m.get("bus", d.bus);
+  get_int(m, "left_node_id", c.left_node_id, 0, 255);
+  get_int(m, "right_node_id", c.right_node_id, 0, 255);
+  get_int(m, "controller_node_id", c.controller_node_id, 0, 255);
+  m.get("invert_left", c.invert_left);
+  m.get("invert_right", c.invert_right);
+  get_int(m, "counts_per_rev", c.counts_per_rev, 0, 0xFFFFFFFF);
+  get_int(m, "gear_motor_revs", c.gear_motor_revs, 0, 0xFFFFFFFF);
+  get_int(m, "gear_shaft_revs", c.gear_shaft_revs, 0, 0xFFFFFFFF);
+  m.get("velocity_unit", c.velocity_unit);
+  get_int(m, "operation_mode", c.operation_mode, -128, 127);
+  m.get("profile_acceleration", c.profile_acceleration);
+  m.get("profile_deceleration", c.profile_deceleration);
+  m.get("quick_stop_deceleration", c.quick_stop_deceleration);
+  m.get("max_wheel_velocity", c.max_wheel_velocity);
+  get_int(m, "drive_heartbeat_ms", c.drive_heartbeat_ms, 0, 0xFFFF);
+  get_int(m, "drive_heartbeat_timeout_ms", c.drive_heartbeat_timeout_ms, 0, 0xFFFF);
+  get_int(m, "controller_heartbeat_ms", c.controller_heartbeat_ms, 0, 0xFFFF);
+  get_int(m, "drive_consumer_time_ms", c.drive_consumer_time_ms, 0, 0xFFFF);
+  m.get("sync_rate", c.sync_rate);
+  m.get("sdo_timeout", c.sdo_timeout);
+  m.get("sdo_retries", c.sdo_retries);
+  m.get("boot_timeout", c.boot_timeout);
+  m.get("enable_timeout", c.enable_timeout);
+  m.get("disable_timeout", c.disable_timeout);
+  {
+    YamlMap e = m.child("emulator");
+    e.get("motor_time_constant", d.emulator.motor_time_constant);
+    e.get("max_acceleration", d.emulator.max_acceleration);
+    e.get("boot_time", d.emulator.boot_time);
+    e.get("seed", d.emulator.seed);
+    e.finish();
+  }
+  const auto faults = m.sequence("faults");
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    DriveFaultEvent f;
+    read_drive_fault(m.element(faults[i], "faults", i), f);
+    d.faults.push_back(std::move(f));
+  }
   m.finish();
 }
 
@@ -253,6 +323,10 @@ void propagate_shared(ControllerConfig& c) {
   c.planner.global.nf.robot_radius = c.planner.footprint.inscribed_radius();
   c.estimation.costmap.inscribed_radius = c.planner.footprint.inscribed_radius();
   c.planner.dwa.control_period_s = 1.0 / c.runtime.planner_rate_hz;
+  // The emulated drives are the simulated robot's motors: same limits.
+  c.drives.emulator.max_velocity = c.world.robot.max_wheel_speed;
+  c.drives.emulator.max_acceleration = std::min(c.drives.emulator.max_acceleration, c.world.robot.max_wheel_accel);
+  c.drives.can.max_wheel_velocity = std::min(c.drives.can.max_wheel_velocity, c.world.robot.max_wheel_speed);
 }
 
 }  // namespace
@@ -300,6 +374,7 @@ ControllerConfig load_controller_config(const std::filesystem::path& file) {
   read_estimation(m.child("estimation"), c.estimation);
   read_planner(m.child("planner"), c.planner);
   read_runtime(m.child("runtime"), c.runtime);
+  read_drives(m.child("drives"), c.drives);
   m.finish();
 
   propagate_shared(c);

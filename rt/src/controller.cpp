@@ -1,12 +1,16 @@
 #include "carenav/rt/controller.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <numeric>
 #include <sstream>
 #include <thread>
 
+#include "carenav/hal/can/can_transport_factory.hpp"
 #include "carenav/hal/map/map_file.hpp"
+#include "carenav/rt/stages/can_bus_stage.hpp"
 #include "carenav/rt/periodic_loop.hpp"
 #include "carenav/rt/stages/drive_stage.hpp"
 #include "carenav/rt/stages/estimation_stage.hpp"
@@ -61,6 +65,11 @@ struct Controller::Parts {
   std::unique_ptr<EstimationStage> estimation;
   std::unique_ptr<PlannerStage> planning;
   std::unique_ptr<DriveStage> drive;
+  // CAN backend: the client, its bus node, and (simulation) the emulated drives.
+  std::unique_ptr<EmulatedDrives> emulated;
+  std::unique_ptr<hal::can::CanTransport> can_transport;
+  std::unique_ptr<hal::can::Cia402Client> can_client;
+  std::unique_ptr<CanBusStage> can;
   VirtualClock virtual_clock;
   LoopStats planner_loop{};
   LatencyHistogram planner_wakeup;
@@ -84,7 +93,22 @@ Controller::Controller(const ControllerConfig& cfg) : cfg_(cfg) {
   dev.wheel_period = hz_to_period(rtc.wheel_state_rate_hz);
   dev.fix_period = hz_to_period(cfg_.world.localisation.rate_hz);
   p.device_period = gcd_period({dev.laser_period, dev.wheel_period, dev.fix_period, hz_to_period(rtc.physics_rate_hz)});
-  p.devices = std::make_unique<SimDevicesStage>(p.world, p.wiring, dev);
+  const auto& dr = cfg_.drives;
+  if (dr.backend == "can") {
+    p.can_client = std::make_unique<hal::can::Cia402Client>(dr.can);
+    if (dr.bus == "inprocess") {
+      p.emulated = std::make_unique<EmulatedDrives>(dr);
+      p.can_transport = p.emulated->connect_controller();
+      dev.wheels = SimDevicesConfig::WheelSource::kEmulatedDrives;
+    } else {
+      std::string error;
+      p.can_transport = hal::can::open_can_transport(dr.bus, error);
+      if (!p.can_transport) throw ConfigError("drives.bus = " + dr.bus + ": " + error);
+      dev.wheels = SimDevicesConfig::WheelSource::kDriveFeedback;
+    }
+    p.can = std::make_unique<CanBusStage>(p.wiring, *p.can_client, *p.can_transport);
+  }
+  p.devices = std::make_unique<SimDevicesStage>(p.world, p.wiring, dev, p.emulated.get());
   p.estimation = std::make_unique<EstimationStage>(p.pipeline, p.wiring, p.world.make_scan_prototype(),
                                                    hz_to_period(rtc.snapshot_rate_hz));
 
@@ -130,6 +154,7 @@ const OccupancyGrid& Controller::map() const { return parts_->map; }
 
 bool Controller::check_end(TimeNs now) {
   Parts& p = *parts_;
+  if (cfg_.runtime.end_on_safe_state && p.wiring.safety.latched()) p.planning->finish(Outcome::SafeStop, now);
   if (cfg_.stop_on_collision && p.devices->collisions() > 0) p.planning->finish(Outcome::Collision, now);
   if (now >= p.end_time) p.planning->finish(cfg_.patrol ? Outcome::PatrolDone : Outcome::Timeout, now);
   return p.planning->outcome() != Outcome::Running;
@@ -145,11 +170,23 @@ void Controller::run_deterministic(const RunOptions& options) {
   s.add(*p.estimation, 0);
   s.add(*p.planning, hz_to_period(cfg_.runtime.planner_rate_hz));
   s.add(*p.drive, hz_to_period(cfg_.runtime.drive_rate_hz));
+  if (p.can) s.add(*p.can, hz_to_period(cfg_.runtime.drive_rate_hz));
+  if (options.on_ready) options.on_ready();
   s.run_until(
       p.end_time, [&] { return check_end(p.virtual_clock.now()) || (options.stop && options.stop->load()); },
       options.observer);
   if (options.stop && options.stop->load()) p.planning->finish(Outcome::Stopped, p.virtual_clock.now());
   check_end(p.virtual_clock.now());
+  if (p.can && !p.wiring.safety.latched()) {
+    // The orderly end, as on the robot: the wheels ramp to zero, then the drives
+    // are disabled. Bounded by the client's own disable timeout.
+    p.can->request_disable();
+    const TimeNs limit = p.virtual_clock.now() + from_seconds(cfg_.drives.can.disable_timeout + 1.0);
+    s.run_until(limit, [&] { return p.can->disabled() || p.wiring.safety.latched(); }, options.observer);
+    // A few more cycles so the drives' last statuswords (Ready to switch on) arrive.
+    const TimeNs settle = p.virtual_clock.now() + 50 * kNsPerMillisecond;
+    s.run_until(settle, [] { return false; }, options.observer);
+  }
 }
 
 void Controller::run_threads(const RunOptions& options) {
@@ -163,11 +200,13 @@ void Controller::run_threads(const RunOptions& options) {
   });
   reporter.report(apply_process_settings(rtc.process));
   std::atomic<bool> stop{false};
+  std::atomic<std::uint64_t> planner_cycles{0};  // the main thread's view of planner health
   const TimeNs t0 = clock.now() + 20 * kNsPerMillisecond;  // every loop starts on the same grid
   auto ctl_now = [&] { return clock.now() - t0; };
 
-  auto periodic = [&](const ThreadSettings& ts, TimeNs period, Stage& stage, bool is_planner) {
-    return std::thread([&, period, is_planner] {
+  // `then` runs right after `stage` in the same cycle (the CAN thread: actuation, then the bus).
+  auto periodic = [&](const ThreadSettings& ts, TimeNs period, Stage& stage, bool is_planner, Stage* then = nullptr) {
+    return std::thread([&, period, is_planner, then] {
       reporter.report(apply_thread_settings(ts));
       PeriodicLoopConfig lc;
       lc.period = period;
@@ -177,6 +216,8 @@ void Controller::run_threads(const RunOptions& options) {
       while (!stop.load(std::memory_order_acquire)) {
         const TimeNs deadline = loop.wait_next();
         stage.tick(deadline - t0);
+        if (then) then->tick(deadline - t0);
+        if (is_planner) planner_cycles.store(p.planning->stats().cycles, std::memory_order_release);
         if (loop.end_cycle() && is_planner) {
           p.wiring.safety.latch(SafeReason::kPlannerOverruns, "consecutive planner overruns", deadline - t0);
         }
@@ -198,18 +239,43 @@ void Controller::run_threads(const RunOptions& options) {
   });
   std::thread sim = periodic(rtc.sim_thread, p.device_period, *p.devices, false);
   std::thread planner = periodic(rtc.planner_thread, hz_to_period(rtc.planner_rate_hz), *p.planning, true);
-  std::thread drive = periodic(rtc.drive_thread, hz_to_period(rtc.drive_rate_hz), *p.drive, false);
+  std::thread drive = periodic(rtc.drive_thread, hz_to_period(rtc.drive_rate_hz), *p.drive, false, p.can.get());
 
-  // Main thread: end conditions, stop requests and one status line a second.
+  // Main thread: end conditions, stop requests, service notifications and one
+  // status line a second.
   TimeNs next_status = 0;
   TimeNs ended_at = -1;
+  bool ready_sent = false, stopping_sent = false;
+  TimeNs drives_done_at = -1;
+  std::uint64_t cycles_at_last_check = 0;
+  TimeNs next_health = 0;
+  const TimeNs disable_limit = from_seconds(cfg_.drives.can.disable_timeout + 0.5);
   while (true) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     const TimeNs now = ctl_now();
-    if (options.stop && options.stop->load()) p.planning->finish(Outcome::Stopped, now);
+    if (options.stop && options.stop->load()) {
+      p.planning->finish(Outcome::Stopped, now);
+      if (!stopping_sent && options.on_stopping) options.on_stopping();
+      stopping_sent = true;
+    }
     const bool ended = check_end(now);
-    if (ended && ended_at < 0) ended_at = now;
-    if (options.log && now >= next_status) {
+    if (ended && ended_at < 0) {
+      ended_at = now;
+      if (p.can) p.can->request_disable();
+    }
+    const std::uint64_t cycles = planner_cycles.load(std::memory_order_acquire);
+    // READY once the HAL is up: the drives enabled (CAN) and the planner has run.
+    if (!ready_sent && cycles > 0 && (!p.can || p.can->enabled_once())) {
+      ready_sent = true;
+      if (options.on_ready) options.on_ready();
+    }
+    // The watchdog is fed only while the planner loop makes progress.
+    if (now >= next_health) {
+      if (cycles > cycles_at_last_check && options.on_healthy) options.on_healthy();
+      cycles_at_last_check = cycles;
+      next_health = now + kNsPerSecond / 2;
+    }
+    if ((options.log || options.on_status) && now >= next_status) {
       auto& mb = p.devices->progress();
       mb.fetch();
       const auto& pr = mb.read();
@@ -219,11 +285,19 @@ void Controller::run_threads(const RunOptions& options) {
       os << "t=" << to_seconds(now) << " s  pose=(" << pr.X_map_base.x << ", " << pr.X_map_base.y << ")  v="
          << pr.twist.v << " m/s  goal " << p.planning->goal_index() + 1 << "/" << cfg_.goals.size()
          << "  status=" << planning::to_string(p.planning->last_result().status);
-      options.log(os.str());
+      if (p.wiring.safety.latched()) os << "  SAFE STATE: " << to_string(p.wiring.safety.reason());
+      if (options.log) options.log(os.str());
+      if (options.on_status) options.on_status(os.str());
       next_status = now + kNsPerSecond;
     }
-    // After the end, keep the loops running briefly so the wheels ramp to zero.
-    if (ended && now - ended_at > 300 * kNsPerMillisecond) break;
+    // After the end, keep the loops running so the wheels ramp to zero and the
+    // drives are disabled (CAN); bounded, and not waited for in the safe state.
+    if (ended) {
+      const bool drives_done = !p.can || p.can->disabled() || p.wiring.safety.latched();
+      if (drives_done && drives_done_at < 0) drives_done_at = now;
+      const bool settled = drives_done && now - drives_done_at >= 60 * kNsPerMillisecond;
+      if (now - ended_at > 300 * kNsPerMillisecond && (settled || now - ended_at > disable_limit)) break;
+    }
   }
   stop.store(true, std::memory_order_release);
   p.wiring.estimation_bell.ring();
@@ -280,6 +354,43 @@ RunResult Controller::collect(const RunOptions& options, double wall_s) {
   r.rejected_fixes = es.rejected_fixes;
   r.command_hash = p.planning->command_hash();
   r.rt_settings = p.rt_settings;
+  if (p.can) {
+    const auto& st = p.can_client->status();
+    const double t = std::max(r.sim_time_s, 1e-9);
+    for (std::size_t i = 0; i < 2; ++i) {
+      const auto& d = st.drives[i];
+      DeviceReport dr;
+      dr.name = std::string(i == 0 ? "left" : "right") + " drive (CAN node " + std::to_string(d.node) + ")";
+      dr.state = hal::can::to_string(d.state);
+      dr.samples = d.tpdos;
+      dr.rate_hz = static_cast<double>(d.tpdos) / t;
+      dr.drops = d.lost_tpdos;
+      dr.errors = d.emcys;
+      if (d.last_emcy_code != 0) {
+        char buf[48];
+        std::snprintf(buf, sizeof buf, "EMCY 0x%04X", unsigned{d.last_emcy_code});
+        dr.last_error = buf;
+      }
+      dr.counters = {{"heartbeats", d.heartbeats}, {"sdo_retries", d.sdo_retries}, {"emcys", d.emcys}};
+      r.devices.push_back(std::move(dr));
+    }
+    const auto& cc = p.can->counters();
+    const auto ts = p.can_transport->stats();
+    DeviceReport bus;
+    bus.name = "CAN bus " + p.can_transport->name();
+    bus.state = hal::can::to_string(st.phase);
+    bus.samples = cc.rx_frames;
+    bus.rate_hz = static_cast<double>(cc.rx_frames) / t;
+    bus.drops = st.lost_tpdos;
+    bus.errors = cc.tx_failed + cc.error_frames + st.malformed + ts.rx_malformed;
+    bus.last_error = p.can_transport->last_error();
+    if (p.can_client->in_safe_state()) bus.last_error = p.can_client->safe_reason_text();
+    bus.counters = {{"tx_frames", cc.tx_frames},       {"rx_frames", cc.rx_frames},   {"tx_failed", cc.tx_failed},
+                    {"error_frames", cc.error_frames}, {"syncs", st.syncs},           {"rpdos", st.rpdos},
+                    {"tpdos", st.tpdos},               {"late_syncs", st.late_syncs}, {"malformed", st.malformed},
+                    {"wheel_states", cc.wheel_states}};
+    r.devices.push_back(std::move(bus));
+  }
   if (p.wiring.safety.latched()) {
     r.safe_reason = to_string(p.wiring.safety.reason());
     r.safe_detail = p.wiring.safety.detail();

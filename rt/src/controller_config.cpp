@@ -4,6 +4,41 @@
 
 namespace carenav::rt {
 
+void DriveFaultEvent::validate(Validator& v) const {
+  static constexpr const char* kKinds[] = {"overcurrent", "heartbeat_stop", "heartbeat_resume", "bus_off",
+                                           "recover",     "drop",           "delay"};
+  bool known = false;
+  for (const char* k : kKinds) known = known || kind == k;
+  v.check(known, "kind", kind,
+          "must be one of overcurrent, heartbeat_stop, heartbeat_resume, bus_off, recover, drop, delay");
+  v.check(at_s >= 0.0, "at_s", at_s, "must be >= 0 s");
+  const bool per_node = kind == "overcurrent" || kind == "heartbeat_stop" || kind == "heartbeat_resume";
+  v.check(!per_node || (node >= 1 && node <= 127), "node", node, "must be a drive's node id in [1, 127]");
+  v.check(kind != "drop" || (value >= 0.0 && value <= 1.0), "value", value, "must be a probability in [0, 1]");
+  v.check(kind != "delay" || (value >= 0.0 && value <= 1.0), "value", value, "must be a delay in [0, 1] s");
+}
+
+void DrivesConfig::validate(Validator& v) const {
+  v.check(backend == "can" || backend == "direct", "backend", backend, "must be \"can\" or \"direct\"");
+  const bool known_bus = bus == "inprocess" || (bus.rfind("virtual:", 0) == 0 && bus.size() > 8) ||
+                         (bus.rfind("socketcan:", 0) == 0 && bus.size() > 10);
+  v.check(known_bus, "bus", bus, "must be inprocess, virtual:<socket path> or socketcan:<interface>");
+  if (backend != "can") return;
+  can.validate(v);  // its keys are the YAML keys under drives
+  if (bus == "inprocess") {
+    v.nested("emulator", emulator);
+    for (std::size_t i = 0; i < faults.size(); ++i) {
+      v.nested("faults[" + std::to_string(i) + "]", faults[i]);
+      const bool per_node = faults[i].kind == "overcurrent" || faults[i].kind.rfind("heartbeat", 0) == 0;
+      v.check(!per_node || faults[i].node == can.left_node_id || faults[i].node == can.right_node_id,
+              "faults[" + std::to_string(i) + "].node", faults[i].node, "must be the left or the right drive's node id");
+    }
+  } else {
+    v.check(faults.empty(), "faults", faults.size(),
+            "only apply to the in-process bus (inject faults with carenav-canbus --ctl or carenav-drive-emulator)");
+  }
+}
+
 void RuntimeConfig::validate(Validator& v) const {
   v.check(planner_rate_hz > 0.0 && planner_rate_hz <= 100.0, "planner_rate_hz", planner_rate_hz, "must be in (0, 100] Hz");
   v.check(drive_rate_hz >= planner_rate_hz && drive_rate_hz <= 1000.0, "drive_rate_hz", drive_rate_hz,
@@ -41,6 +76,11 @@ void ControllerConfig::validate(Validator& v) const {
   v.nested("estimation", estimation);
   v.nested("planner", planner);
   v.nested("runtime", runtime);
+  v.nested("drives", drives);
+  if (drives.backend == "can") {
+    v.check(drives.can.sync_rate <= runtime.drive_rate_hz, "drives.sync_rate", drives.can.sync_rate,
+            "must be <= runtime.drive_rate_hz (the CAN thread emits at most one SYNC per cycle)");
+  }
 
   // Cross-field rules: the planner may only ask for what the wheels can give.
   const auto& wh = world.robot.wheels;

@@ -73,8 +73,9 @@ void PlannerStage::advance_goal(TimeNs now) {
 void PlannerStage::tick(TimeNs now) {
   const TimeNs t0 = monotonic_now();
   ++stats_.cycles;
-  if (wiring_.safety.latched()) finish(Outcome::SafeStop, now);
-  if (outcome() != Outcome::Running) {
+  // In the safe state the planner keeps its rhythm (the watchdog sees a live
+  // loop) and commands zero; whether the run ends is the controller's choice.
+  if (outcome() != Outcome::Running || wiring_.safety.latched()) {
     publish(now, {}, planning::PlanStatus::Stopped);
   } else if (wiring_.snapshot.fetch() || wiring_.snapshot.version() > 0) {
     // The triple buffer's front slot belongs to this reader until the next fetch: no copy.

@@ -1,11 +1,16 @@
 #include "carenav/rt/stages/sim_devices_stage.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace carenav::rt {
 
-SimDevicesStage::SimDevicesStage(hal::sim::SimWorld& world, Wiring& wiring, const SimDevicesConfig& cfg)
-    : world_(world), wiring_(wiring), cfg_(cfg), scan_(world.make_scan_prototype()) {
+SimDevicesStage::SimDevicesStage(hal::sim::SimWorld& world, Wiring& wiring, const SimDevicesConfig& cfg,
+                                 EmulatedDrives* drives)
+    : world_(world), wiring_(wiring), drives_(drives), cfg_(cfg), scan_(world.make_scan_prototype()) {
+  if (cfg_.wheels == SimDevicesConfig::WheelSource::kEmulatedDrives && drives_ == nullptr) {
+    throw std::invalid_argument("sim devices: emulated drives requested but none given");
+  }
   last_pose_ = world_.robot_pose();
   rec_.robot.reserve(cfg_.max_record_samples);
   rec_.times.reserve(cfg_.max_record_samples);
@@ -15,15 +20,27 @@ SimDevicesStage::SimDevicesStage(hal::sim::SimWorld& world, Wiring& wiring, cons
 }
 
 void SimDevicesStage::tick(TimeNs now) {
-  // Physics first: the world catches up with the commands applied so far.
-  if (wiring_.wheel_command.fetch()) world_.set_wheel_command(wiring_.wheel_command.read().speeds);
+  // Physics first: the drives act on what the CAN stage sent so far, then the
+  // world catches up with the wheel speeds.
+  switch (cfg_.wheels) {
+    case SimDevicesConfig::WheelSource::kCommand:
+      if (wiring_.wheel_command.fetch()) world_.set_wheel_command(wiring_.wheel_command.read().speeds);
+      break;
+    case SimDevicesConfig::WheelSource::kEmulatedDrives:
+      drives_->step(now);
+      world_.set_wheel_command(drives_->wheel_speeds());
+      break;
+    case SimDevicesConfig::WheelSource::kDriveFeedback:
+      if (wiring_.wheel_feedback.fetch()) world_.set_wheel_command(wiring_.wheel_feedback.read().speeds);
+      break;
+  }
   if (now > world_.now()) world_.step(now - world_.now());
   const Pose2& pose = world_.robot_pose();
   rec_.path_length += std::hypot(pose.x - last_pose_.x, pose.y - last_pose_.y);
   last_pose_ = pose;
 
   bool pushed = false;
-  if (now >= next_wheel_) {
+  if (cfg_.wheels == SimDevicesConfig::WheelSource::kCommand && now >= next_wheel_) {
     wiring_.wheel_states.push(world_.wheel_state());
     next_wheel_ += cfg_.wheel_period * (1 + (now - next_wheel_) / cfg_.wheel_period);
     pushed = true;

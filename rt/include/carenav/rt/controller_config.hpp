@@ -11,6 +11,7 @@
 #include "carenav/estimation/estimation_pipeline.hpp"
 #include "carenav/hal/sim/sim_world.hpp"
 #include "carenav/planning/dwa.hpp"
+#include "carenav/rt/drives_config.hpp"
 #include "carenav/rt/thread_settings.hpp"
 
 namespace carenav::rt {
@@ -27,6 +28,10 @@ struct RuntimeConfig {
   double stale_laser_periods = 3.0;      ///< laser older than this many scan periods → zero velocity
   double ramp_decel_v = 1.0;           ///< m/s², deceleration used when ramping to zero
   double ramp_decel_w = 3.0;           ///< rad/s²
+  /// End the run when the safety latch is set (simulation, tests). false on the
+  /// robot: the process stays up in the safe state, reporting, until restarted by
+  /// an operator — a restart by the service manager must not re-enable the drives.
+  bool end_on_safe_state = true;
   ProcessSettings process;
   ThreadSettings planner_thread{"cn-planner", 0, {}};
   ThreadSettings estimation_thread{"cn-estimation", 0, {}};
@@ -62,6 +67,7 @@ struct ControllerConfig {
   estimation::EstimationConfig estimation;
   planning::PlannerConfig planner;
   RuntimeConfig runtime;
+  DrivesConfig drives;
 
   /// Checks every field and the cross-field rules (wheel speeds vs. velocity limits, …).
   void validate(Validator& v) const;

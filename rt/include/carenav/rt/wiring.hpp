@@ -29,6 +29,7 @@ struct Wiring {
   Mailbox<estimation::WorldSnapshot> snapshot; ///< estimation → planner
   Mailbox<VelocityCommand> command;            ///< planner → actuation
   Mailbox<WheelCommand> wheel_command;         ///< actuation → drives (CAN or the simulated wheels)
+  Mailbox<WheelCommand> wheel_feedback;        ///< drives' measured wheel speeds → the simulated body (CAN mode)
   SafetyLatch safety;                          ///< latched safe state, set by any stage
 
   std::uint64_t total_drops() const { return scans.drops() + wheel_states.drops() + fixes.drops(); }

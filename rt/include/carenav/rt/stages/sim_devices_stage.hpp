@@ -1,12 +1,16 @@
 #pragma once
-// The simulated robot as the controller sees it: drives that take wheel commands
-// and report encoders, a laser, and a localisation source. One tick advances the
-// physics to `now` and emits every sample that fell due.
+// The simulated robot as the controller sees it: drives, a laser, and a
+// localisation source. One tick advances the physics to `now` and emits every
+// sample that fell due. The wheels move either as the drives move them — the
+// in-process emulated CiA 402 drives, or the feedback of external drives (HIL) —
+// or, with the direct backend, as the actuation stage commands them (then this
+// stage also reports the simulated encoders).
 #include <atomic>
 #include <cstdint>
 #include <vector>
 
 #include "carenav/hal/sim/sim_world.hpp"
+#include "carenav/rt/emulated_drives.hpp"
 #include "carenav/rt/stage.hpp"
 #include "carenav/rt/wiring.hpp"
 
@@ -18,6 +22,9 @@ struct SimDevicesConfig {
   TimeNs fix_period = 100'000'000;
   TimeNs record_period = 100'000'000;  ///< trajectory samples for the report
   std::size_t max_record_samples = 20000;
+  /// Where the simulated wheels take their speed from.
+  enum class WheelSource { kCommand, kEmulatedDrives, kDriveFeedback };
+  WheelSource wheels = WheelSource::kCommand;
 };
 
 /// What the simulator recorded for the report (ground truth, not used by the controller).
@@ -31,7 +38,9 @@ struct SimRecording {
 
 class SimDevicesStage final : public Stage {
  public:
-  SimDevicesStage(hal::sim::SimWorld& world, Wiring& wiring, const SimDevicesConfig& cfg);  // allocates
+  /// `drives` is required for WheelSource::kEmulatedDrives. Allocates.
+  SimDevicesStage(hal::sim::SimWorld& world, Wiring& wiring, const SimDevicesConfig& cfg,
+                  EmulatedDrives* drives = nullptr);
   const char* name() const override { return "sim-devices"; }
   void tick(TimeNs now) override;
 
@@ -52,6 +61,7 @@ class SimDevicesStage final : public Stage {
 
   hal::sim::SimWorld& world_;
   Wiring& wiring_;
+  EmulatedDrives* drives_;
   SimDevicesConfig cfg_;
   LaserScan scan_;
   TimeNs next_laser_ = 0, next_wheel_ = 0, next_fix_ = 0, next_record_ = 0;
