@@ -3,6 +3,11 @@
 // the magic. Every record is <opcode u8><content length u64><content>, all
 // integers little-endian, strings/bytes/maps/arrays prefixed by a u32 byte length
 // (chunk records by a u64).
+//
+// CRCs (CRC-32/IEEE, crc32.hpp): a chunk's covers its uncompressed records; the
+// data section CRC in Data End covers every byte from offset 0 (magic and Header
+// included) up to the Data End record; the summary CRC in the Footer covers the
+// summary start up to and including the Footer's summary_offset_start field.
 #include <array>
 #include <cstdint>
 
