@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <thread>
 
 namespace carenav::hal::camera {
@@ -77,6 +78,16 @@ bool OpenNI2DepthCamera::is_open() const { return impl_->started; }
 void OpenNI2DepthCamera::fail(std::string_view what) noexcept { health_.record_error(clock_(), what); }
 
 bool OpenNI2DepthCamera::open() {
+  try {
+    return open_device();
+  } catch (const std::exception& e) {  // allocation failure while composing messages
+    fail(e.what());
+    close();
+    return false;
+  }
+}
+
+bool OpenNI2DepthCamera::open_device() {
   close();
   Impl& m = *impl_;
   if (openni::OpenNI::initialize() != openni::STATUS_OK) {

@@ -103,13 +103,15 @@ bool V4l2IrCamera::open() {
     if (cfg_.backend == IrCaptureBackend::v4l2) {
       const int fourcc = cfg_.bits == 16 ? cv::VideoWriter::fourcc('Y', '1', '6', ' ')
                                          : cv::VideoWriter::fourcc('G', 'R', 'E', 'Y');
+      // Raw buffers first, so the format change below re-creates the frame
+      // header unconverted: GREY arrives as CV_8UC1, Y16 as CV_16UC1 (a
+      // conversion to BGR would also cut Y16 to 8 bits).
+      cap.set(cv::CAP_PROP_CONVERT_RGB, 0);
+      cap.set(cv::CAP_PROP_FORMAT, -1);
       cap.set(cv::CAP_PROP_FOURCC, fourcc);
       cap.set(cv::CAP_PROP_FRAME_WIDTH, cfg_.width);
       cap.set(cv::CAP_PROP_FRAME_HEIGHT, cfg_.height);
       cap.set(cv::CAP_PROP_FPS, cfg_.fps);
-      // Raw buffers: no conversion to BGR (which would also cut Y16 to 8 bits).
-      cap.set(cv::CAP_PROP_CONVERT_RGB, 0);
-      cap.set(cv::CAP_PROP_FORMAT, -1);
       const int got_fourcc = static_cast<int>(cap.get(cv::CAP_PROP_FOURCC));
       const int got_w = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH));
       const int got_h = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT));

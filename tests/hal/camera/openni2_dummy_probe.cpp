@@ -13,6 +13,14 @@
 
 #include "carenav/hal/camera/openni2_depth.hpp"
 
+// Under AddressSanitizer: OpenNI2 2.2 and its Dummy driver leak at shutdown
+// (about 9 KB for initialize() + shutdown() alone, plus the Dummy driver's
+// OniDeviceInfo from every tryDevice). Suppress leaks whose allocation stack
+// runs through those two libraries, nothing else; full unwinding is needed
+// because they are built without frame pointers. Unused in other builds.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libOpenNI2.so\nleak:libDummyDevice.so\n"; }
+extern "C" const char* __asan_default_options() { return "fast_unwind_on_malloc=0"; }
+
 namespace {
 
 void print_library() {

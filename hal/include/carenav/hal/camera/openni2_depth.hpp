@@ -76,6 +76,7 @@ class OpenNI2DepthCamera {
 
  private:
   struct Impl;
+  bool open_device();
   void fail(std::string_view what) noexcept;
 
   OpenNI2DepthConfig cfg_;
