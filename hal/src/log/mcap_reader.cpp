@@ -236,6 +236,9 @@ class Scanner {
       }
     }
     ++report_.chunks;
+    last_chunk_.clear();
+    last_chunk_at_ = at;
+    last_chunk_valid_ = true;
     std::size_t p = 0;
     while (p < data.size()) {
       const std::string where = "in Chunk, at record offset " + std::to_string(p) + ": ";
@@ -259,13 +262,70 @@ class Scanner {
                         std::to_string(start_time) + ", " + std::to_string(end_time) + "]");
         }
       }
-      if (!handle_basic(op, rec, at, at, end, where)) return false;
+      if (op == static_cast<std::uint8_t>(Op::kMessage) && rec.size() >= mcap::kMessageFixed) {
+        ChunkMessage m{p, 0, 0};
+        std::memcpy(&m.channel, rec.data(), 2);
+        std::memcpy(&m.log_time, rec.data() + 6, 8);
+        last_chunk_.push_back(m);
+      }
+      if (!handle_basic(op, rec, at, at, end, where)) {
+        last_chunk_valid_ = false;
+        return false;
+      }
       p += mcap::kRecordPrefix + static_cast<std::size_t>(len);
     }
     return true;
   }
 
+  // Checks a Message Index record against the chunk just read: every entry must
+  // point at a message of that channel with that log time, and cover all of them.
+  void check_message_index(std::span<const std::byte> content, std::uint64_t at) {
+    if (!last_chunk_valid_) return;  // no chunk before it, or the chunk was skipped
+    Cursor c(content);
+    const auto channel = c.get<std::uint16_t>();
+    const auto bytes = c.get<std::uint32_t>();
+    Cursor entries(c.get_span(bytes));
+    if (!c.ok()) return;
+    indexed_channels_.push_back(channel);
+    std::size_t n = 0;
+    while (entries.remaining() >= 16) {
+      const auto t = entries.get<std::uint64_t>();
+      const auto off = entries.get<std::uint64_t>();
+      const auto it = std::lower_bound(last_chunk_.begin(), last_chunk_.end(), off,
+                                       [](const ChunkMessage& m, std::uint64_t o) { return m.offset < o; });
+      if (it == last_chunk_.end() || it->offset != off || it->channel != channel || it->log_time != t) {
+        issue(at, "Message Index for channel " + std::to_string(channel) + ": entry (time " + std::to_string(t) +
+                      ", offset " + std::to_string(off) + ") matches no message of that channel in the chunk at " +
+                      std::to_string(last_chunk_at_));
+        return;
+      }
+      ++n;
+    }
+    const auto want = static_cast<std::size_t>(std::count_if(
+        last_chunk_.begin(), last_chunk_.end(), [&](const ChunkMessage& m) { return m.channel == channel; }));
+    if (n != want) {
+      issue(at, "Message Index for channel " + std::to_string(channel) + " lists " + std::to_string(n) +
+                    " messages, the chunk at " + std::to_string(last_chunk_at_) + " holds " + std::to_string(want));
+    }
+  }
+
+  // Called at the first record after a chunk's Message Index run: when the chunk is
+  // indexed at all, every channel in it must have its Message Index.
+  void end_message_indexes() {
+    if (last_chunk_valid_ && !indexed_channels_.empty()) {
+      for (const auto& m : last_chunk_) {
+        if (std::find(indexed_channels_.begin(), indexed_channels_.end(), m.channel) == indexed_channels_.end()) {
+          issue(last_chunk_at_, "no Message Index for channel " + std::to_string(m.channel) + " after the chunk");
+          indexed_channels_.push_back(m.channel);
+        }
+      }
+    }
+    last_chunk_valid_ = false;
+    indexed_channels_.clear();
+  }
+
   bool bad_chunk(std::uint64_t at, std::string what) {
+    last_chunk_valid_ = false;
     ++report_.bad_chunks;
     issue(at, std::move(what) + "; chunk skipped");
     return false;
@@ -279,6 +339,15 @@ class Scanner {
   std::map<std::uint16_t, McapSchemaInfo>& schemas_;
   std::map<std::uint16_t, McapChannelInfo>& channels_;
   std::map<std::uint16_t, std::uint64_t> channel_counts_;
+  struct ChunkMessage {
+    std::size_t offset;
+    std::uint16_t channel;
+    std::uint64_t log_time;
+  };
+  std::vector<ChunkMessage> last_chunk_;  ///< messages of the last chunk read, by offset
+  std::uint64_t last_chunk_at_ = 0;
+  bool last_chunk_valid_ = false;
+  std::vector<std::uint16_t> indexed_channels_;
 };
 
 }  // namespace
@@ -359,6 +428,7 @@ const McapReadReport& McapReader::read(const std::filesystem::path& path, const 
       }
       Cursor c(content);
       bool stop = false;
+      if (op != static_cast<std::uint8_t>(Op::kMessageIndex)) sc.end_message_indexes();
       switch (static_cast<Op>(op)) {
         case Op::kSchema:
         case Op::kChannel:
@@ -380,6 +450,8 @@ const McapReadReport& McapReader::read(const std::filesystem::path& path, const 
           if (!c.ok() || n % 16 != 0) {
             sc.issue(at, "Message Index record is malformed");
             stop = true;
+          } else {
+            sc.check_message_index(content, at);
           }
           break;
         }

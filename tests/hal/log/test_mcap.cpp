@@ -378,3 +378,29 @@ TEST(McapReader, FlippedBytesAnywhereAreReportedNotThrown) {
 
 }  // namespace
 }  // namespace carenav::hal
+
+namespace carenav::hal {
+namespace {
+
+TEST(McapReader, MessageIndexesAreCheckedAgainstTheChunk) {
+  const auto dir = temp_dir();
+  const auto path = dir / "a.mcap";
+  write_test_log(path, McapCompression::kNone, 4096, 60);
+  McapReader full_reader;
+  const auto all = full_reader.read_all(path, McapOrder::kFile);
+  ASSERT_TRUE(full_reader.report().ok());
+  const std::uint64_t index_at = all.front().record_end;  // the first Message Index follows the chunk
+  std::string bytes = slurp(path);
+  ASSERT_EQ(static_cast<std::uint8_t>(bytes[index_at]), static_cast<std::uint8_t>(mcap::Op::kMessageIndex));
+  const std::size_t time_at = index_at + mcap::kRecordPrefix + 2 + 4;
+  bytes[time_at] = static_cast<char>(bytes[time_at] ^ 0x01);
+  spit(dir / "b.mcap", bytes);
+  McapReader reader;
+  EXPECT_EQ(reader.read_all(dir / "b.mcap").size(), all.size()) << "messages do not depend on the index";
+  const std::string text = reader.report().describe(dir / "b.mcap");
+  EXPECT_NE(text.find("offset " + std::to_string(index_at) + ": Message Index for channel"), std::string::npos) << text;
+  EXPECT_NE(text.find("matches no message"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace carenav::hal
