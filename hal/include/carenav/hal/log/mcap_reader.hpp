@@ -2,7 +2,8 @@
 // MCAP reader for replay and for checking our own logs. It streams the file record
 // by record and verifies everything it can: the magic at both ends, every record
 // length, chunk CRCs (after zstd decompression), the data section CRC, the summary
-// CRC, the Statistics counts and the Chunk Index entries against the chunks read.
+// CRC, each Message Index against the chunk before it, the Statistics counts and
+// the Chunk Index entries against the chunks read.
 //
 // Damage does not lose what comes before it: messages are delivered up to the
 // first broken record, then reading stops with an issue naming the byte offset and
