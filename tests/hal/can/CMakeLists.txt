@@ -21,4 +21,10 @@ carenav_test(test_cia402
 # Own executable: it links the counting operator new (tests/support).
 carenav_test(test_cia402_allocation SOURCES test_cia402_allocation.cpp
   LIBS carenav::hal carenav_test_alloc_hook LABELS hal)
+# The executable as a process on carenav-canbus's virtual bus.
+carenav_test(test_drive_emulator_app SOURCES test_drive_emulator_app.cpp LIBS carenav::hal LABELS hal)
+target_compile_definitions(test_drive_emulator_app PRIVATE
+  CARENAV_CANBUS_EXE="$<TARGET_FILE:carenav-canbus>"
+  CARENAV_DRIVE_EMULATOR_EXE="$<TARGET_FILE:carenav-drive-emulator>")
+add_dependencies(test_drive_emulator_app carenav-canbus carenav-drive-emulator)
 # --- end cia402 ---
