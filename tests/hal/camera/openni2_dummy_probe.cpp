@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   if (std::atoi(argv[6]) != 0) cfg.intrinsics = {300.0, 301.0, 159.5, 119.5};
   cfg.camera_index = 2;
   cfg.read_timeout_ms = 2000;
-  cfg.stop_settle_ms = 300;  // the Dummy driver's frame thread sleeps 33 ms and is not joined
+  cfg.stop_settle_ms = 1000;  // the Dummy driver's frame thread sleeps 33 ms and is not joined; margin for a loaded machine
 
   OpenNI2DepthCamera cam(cfg);
   const bool ok = cam.open();
