@@ -78,6 +78,9 @@ int main(int argc, char** argv) {
     std::cerr << "carenav-candump: " << can->last_error() << '\n';
     return 1;
   }
+  // Filters and error mask are set (sent before this line), so tools and tests
+  // can wait for it before they send.
+  std::cerr << "carenav-candump: listening on " << bus << std::endl;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // a line per frame, also into pipes

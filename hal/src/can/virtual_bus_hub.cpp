@@ -64,6 +64,10 @@ int VirtualBusHub::free_slot() const {
 }
 
 void VirtualBusHub::open_slot(int slot, int fd, bool handshaken) {
+  // Room for bursts to a node that reads once per cycle (~270 frames with the
+  // default 208 KiB; the kernel caps the request at net.core.wmem_max). Best effort.
+  const int sndbuf = 1 << 20;
+  (void)::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof sndbuf);
   Node& n = nodes_[static_cast<std::size_t>(slot)];
   n.fd = fd;
   n.handshaken = handshaken;

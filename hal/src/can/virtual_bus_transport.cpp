@@ -48,6 +48,10 @@ std::unique_ptr<VirtualBusTransport> VirtualBusTransport::adopt(int fd, std::str
     ::close(fd);
     throw ConfigError("virtual CAN node '" + name + "': cannot make the socket non-blocking: " + errno_text(err));
   }
+  // Room for a cycle's burst of sends before the hub reads them (the default
+  // 208 KiB holds ~270 frames; capped by net.core.wmem_max). Best effort.
+  const int sndbuf = 1 << 20;
+  (void)::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof sndbuf);
   return std::unique_ptr<VirtualBusTransport>(new VirtualBusTransport(fd, std::move(name)));
 }
 

@@ -170,26 +170,25 @@ TEST_F(CanToolsTest, CandumpPrintsFramesCandumpStyle) {
   ASSERT_TRUE(wait_for_socket());
   Child dump({CARENAV_CANDUMP_EXE, "--count", "2", path, "181:7FF"});
   ASSERT_TRUE(dump.started());
-  // Wait until candump is on the bus (the hub counts it) before sending.
+  // candump says when its filters and error mask are sent. It connected first, so
+  // it has the hub's lowest slot and its setup packets are read before the control
+  // client's command.
+  ASSERT_TRUE(dump.read_until("listening on")) << dump.output();
   VirtualBusControl ctl(path);
-  bool joined = false;
-  for (int i = 0; i < 2000 && !joined; ++i) {
-    joined = ctl.stats().nodes_connected >= 2;
-    if (!joined) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  ASSERT_TRUE(joined) << dump.output();
   auto a = VirtualBusTransport::connect(path);
   ASSERT_EQ(a->send(make_frame(0x182, {0x01})), IoStatus::kOk);  // filtered out
   ASSERT_EQ(a->send(make_frame(0x181, {0x0F, 0, 0, 0, 0, 0, 0, 0})), IoStatus::kOk);
   ctl.error_frame(CAN_ERR_CRTL, {0, CAN_ERR_CRTL_RX_WARNING});
+  // Two connections: the hub may hand over the error frame or the data frame first.
   ASSERT_TRUE(dump.read_until("ERRORFRAME")) << dump.output();
+  ASSERT_TRUE(dump.read_until(" 181 ")) << dump.output();
   EXPECT_EQ(dump.wait(), 0);
   const std::string& out = dump.output();
   EXPECT_NE(out.find(") vbus  181   [8]  0F 00 00 00 00 00 00 00\n"), std::string::npos) << out;
   EXPECT_EQ(out.find(" 182 "), std::string::npos) << out;
   EXPECT_NE(out.find("20000004   [8]  00 04 00 00 00 00 00 00   ERRORFRAME controller-problem"), std::string::npos)
       << out;
-  EXPECT_EQ(out[0], '(');
+  EXPECT_NE(out.find("\n("), std::string::npos) << out;  // frame lines start with the time
   hub.signal(SIGINT);
   EXPECT_EQ(hub.wait(), 0);
   EXPECT_FALSE(exists(path));

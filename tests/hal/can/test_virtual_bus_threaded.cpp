@@ -160,9 +160,15 @@ TEST_F(ThreadedHubTest, ControlClientAppliesFaultsAndReadsStats) {
   EXPECT_NE(rx.frame.can_id & CAN_ERR_RESTARTED, 0U);
   EXPECT_FALSE(b->bus_off());
 
-  // Drop everything, then nothing: the marker is the first frame b sees.
+  // Drop everything, then nothing: the marker is the first frame b sees. The hub
+  // orders packets per connection only, so wait until it has read a's frames
+  // before the control connection switches dropping off.
   ctl.set_drop_probability(1.0);
+  const std::uint64_t in_before = ctl.stats().frames_in;
   for (int i = 0; i < 20; ++i) send_blocking(*a, make_frame(0x100, {}));
+  for (int i = 0; i < 1000 && ctl.stats().frames_in < in_before + 20; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
   ctl.set_drop_probability(0.0);
   send_blocking(*a, make_frame(0x222, {}));
   ASSERT_TRUE(receive_within(*b, rx));

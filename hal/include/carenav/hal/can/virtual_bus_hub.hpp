@@ -11,6 +11,10 @@
 //  - threaded: start(path) serves a listening Unix SOCK_SEQPACKET socket from its
 //    own thread on CLOCK_MONOTONIC; VirtualBusTransport::connect(path) and
 //    VirtualBusControl talk to it. stop() joins the thread and removes the socket.
+// Ordering: each connection's packets are handled in the order sent. Across
+// connections the hub reads slot by slot (pump: everything pending per node;
+// threaded: up to 64 packets per node per wake-up), so a frame from node A and a
+// command from a control client sent right after it may be handled either way.
 // The wire format is in virtual_bus_wire.hpp.
 #include <atomic>
 #include <array>
