@@ -33,7 +33,7 @@ void BM_DecodeMdReply(benchmark::State& state) {
     benchmark::DoNotOptimize(e);
     benchmark::DoNotOptimize(values.data());
   }
-  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * reply.size()));
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(reply.size()));
 }
 BENCHMARK(BM_DecodeMdReply);
 

@@ -213,10 +213,10 @@ ScipError decode_reply(std::string_view bytes, std::span<std::uint32_t> values, 
   out.echo = line;
   out.command = line.starts_with("SCIP") ? line : line.substr(0, 2);
   const bool scan_cmd = (line[0] == 'M' || line[0] == 'G') && (line[1] == 'D' || line[1] == 'S');
-  if (scan_cmd) {
-    if (!parse_scan_command(line, out.scan)) return error(ScipErrorKind::kBadEcho, 1);
-    out.is_scan = true;
-  }
+  // A device echoes a malformed scan command too, with an error status: only a
+  // success or data reply needs a well-formed echo.
+  const bool bad_scan_echo = scan_cmd && !parse_scan_command(line, out.scan);
+  out.is_scan = scan_cmd && !bad_scan_echo;
 
   line_no = 2;
   if (!next_line(bytes, pos, line)) return error(ScipErrorKind::kUnterminated, line_no);
@@ -225,6 +225,7 @@ ScipError decode_reply(std::string_view bytes, std::span<std::uint32_t> values, 
     return error(ScipErrorKind::kChecksum, line_no, sum, line[2]);
   out.status[0] = line[0];
   out.status[1] = line[1];
+  if (bad_scan_echo && (out.status_is('0', '0') || out.status_is('9', '9'))) return error(ScipErrorKind::kBadEcho, 1);
 
   out.has_data = out.is_scan && (out.scan.continuous() ? out.status_is('9', '9') : out.status_is('0', '0'));
   if (out.has_data) {

@@ -201,6 +201,10 @@ TEST(ScipCodec, RejectsMalformedReplies) {
   EXPECT_EQ(decode_reply("MD0000000001000", values, r).kind, ScipErrorKind::kUnterminated);
   EXPECT_EQ(decode_reply("M\n00P\n\n", values, r).kind, ScipErrorKind::kBadEcho);
   EXPECT_EQ(decode_reply("MD00000000010x0\n00P\n\n", values, r).kind, ScipErrorKind::kBadEcho);
+  // The same echo with an error status is the device rejecting our command: decoded.
+  ASSERT_TRUE(decode_reply("MD00000000010x0\n" + ref::line("07") + "\n", values, r).ok());
+  EXPECT_TRUE(r.status_is('0', '7'));
+  EXPECT_FALSE(r.is_scan);
   EXPECT_EQ(decode_reply("QT\n00\n\n", values, r).kind, ScipErrorKind::kBadStatus);
   EXPECT_EQ(decode_reply("PP\n00P\nAMIN44\n\n", values, r).kind, ScipErrorKind::kBadInfoLine);
   EXPECT_EQ(decode_reply("PP\n00P\nAMIN:44;8\n\n", values, r).kind, ScipErrorKind::kChecksum);

@@ -2,7 +2,9 @@
 // time, segmentation chosen by the test.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -247,6 +249,45 @@ TEST(ScipSession, WholeConversationSplitAtEveryByte) {
     ASSERT_EQ(sink.scans.size(), 3u) << "cut " << cut;
     ASSERT_EQ(s.counters().corrupt_replies, 0u) << "cut " << cut;
   }
+}
+
+TEST(ScipDeviceModel, FiniteMdCountsDownTheRemainingScans) {
+  ScipDevice dev(urg04(), [](TimeNs, std::span<std::uint32_t> mm) { std::fill(mm.begin(), mm.end(), 1000u); }, {}, 0);
+  std::string out;
+  dev.handle("MD0100010901103;x", 0, out);  // steps 100..109, interval 1, 3 scans, tag "x"
+  EXPECT_EQ(out, "MD0100010901103;x\n00P\n\n");
+  out.clear();
+  std::vector<std::string> echoes;
+  for (int k = 0; k < 20; ++k) {
+    std::string r;
+    if (dev.tick(k * 100 * kMs, r)) echoes.push_back(r.substr(0, r.find('\n')));
+  }
+  // Every second turn (interval 1), and the echo carries the remaining scans.
+  EXPECT_EQ(echoes, (std::vector<std::string>{"MD0100010901102;x", "MD0100010901101;x", "MD0100010901100;x"}));
+  EXPECT_EQ(dev.next_due(), std::numeric_limits<TimeNs>::max());
+}
+
+TEST(ScipDeviceModel, StatusRepliesForBadCommands) {
+  ScipDevice dev(urg04(), [](TimeNs, std::span<std::uint32_t> mm) { std::fill(mm.begin(), mm.end(), 1000u); }, {}, 0);
+  auto status = [&](std::string_view cmd) {
+    std::string out;
+    dev.handle(cmd, 0, out);
+    std::vector<std::uint32_t> values(1024);
+    ScipReply r;
+    EXPECT_TRUE(decode_reply(out, values, r).ok()) << out;
+    return std::string(r.status, 2);
+  };
+  EXPECT_EQ(status("MD0044080001000"), "04");  // beyond AMAX 725
+  EXPECT_EQ(status("MD0000072501000"), "04");  // before AMIN 44
+  EXPECT_EQ(status("MD0300020001000"), "05");
+  EXPECT_EQ(status("MD004407250100"), "0C");
+  EXPECT_EQ(status("MD0x44072501000"), "01");
+  EXPECT_EQ(status("MD00440725010x0"), "07");
+  EXPECT_EQ(status("GD0044072501"), "00");  // one scan, data included
+  EXPECT_EQ(status("BM"), "00");
+  EXPECT_EQ(status("BM"), "02");  // already on
+  EXPECT_EQ(status("XY"), "0E");
+  EXPECT_EQ(status("RS"), "00");
 }
 
 TEST(ScipSession, ConfigValidation) {
