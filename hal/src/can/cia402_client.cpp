@@ -646,11 +646,13 @@ void Cia402Client::update_controlwords(TimeNs now) {
       break;
     }
     case ClientPhase::kSafeState:
-      // Healthy drives quick-stop; faulted ones get bit 7 clear (ready for a reset edge).
+      // Healthy drives quick-stop (and keep the command until the ramp completes:
+      // disable voltage would cut it short); faulted ones get bit 7 clear, ready
+      // for a reset edge.
       for (auto& d : drives_) {
         d.target_raw = 0;
-        const bool enabled = d.st.state == DriveState::kOperationEnabled;
-        d.controlword = enabled ? controlword::kQuickStop : controlword::kDisableVoltage;
+        const bool moving = d.st.state == DriveState::kOperationEnabled || d.st.state == DriveState::kQuickStopActive;
+        d.controlword = moving ? controlword::kQuickStop : controlword::kDisableVoltage;
       }
       break;
     default:

@@ -127,7 +127,7 @@ DriveCommand next_command_to_enable(DriveState s) {
     case DriveState::kReadyToSwitchOn: return DriveCommand::kSwitchOn;
     case DriveState::kSwitchedOn: return DriveCommand::kEnableOperation;
     case DriveState::kOperationEnabled: return DriveCommand::kEnableOperation;
-    case DriveState::kQuickStopActive: return DriveCommand::kDisableVoltage;
+    case DriveState::kQuickStopActive: return DriveCommand::kQuickStop;  // let the ramp finish
     default: return DriveCommand::kNone;
   }
 }

@@ -372,6 +372,24 @@ TEST(Cia402Client, QuickStopDisableAndEnable) {
   ASSERT_TRUE(h.run_until([&h] { return h.client.operational(); }, 1.0));
 }
 
+TEST(Cia402Client, EnableDuringQuickStopLetsTheRampFinish) {
+  Harness h;
+  ASSERT_TRUE(h.start_and_wait_operational());
+  h.client.set_wheel_velocity(8.0, 8.0);
+  h.run_for(1.0);
+  h.client.quick_stop();
+  h.run_for(0.03);
+  ASSERT_EQ(h.drives[0].drive_state(), DriveState::kQuickStopActive);
+  ASSERT_TRUE(h.client.enable());
+  // 8 rad/s at 40 rad/s² takes 0.2 s: the drive stays in Quick stop active that long
+  // (a disable-voltage command would have cut the power and let the wheel coast).
+  h.run_for(0.1);
+  EXPECT_EQ(h.drives[0].drive_state(), DriveState::kQuickStopActive);
+  EXPECT_NEAR(h.drives[0].demand_velocity(), 8.0 - 40.0 * 0.12, 0.45);  // the RPDO waits for the next SYNC
+  ASSERT_TRUE(h.run_until([&h] { return h.client.operational(); }, 1.0)) << h.client.safe_reason_text();
+  EXPECT_LT(std::fabs(h.drives[0].wheel_velocity()), 0.1);
+}
+
 TEST(Cia402Client, BusOffAndErrorFrames) {
   Harness h;
   ASSERT_TRUE(h.start_and_wait_operational());

@@ -86,7 +86,7 @@ TEST(Cia402StateMachine, EnableSequenceReachesOperationEnabled) {
   EXPECT_EQ(s, S::kOperationEnabled);
   EXPECT_EQ(steps, 3);  // shutdown, switch on, enable operation
   EXPECT_EQ(next_command_to_enable(S::kFault), C::kNone);
-  EXPECT_EQ(next_command_to_enable(S::kQuickStopActive), C::kDisableVoltage);
+  EXPECT_EQ(next_command_to_enable(S::kQuickStopActive), C::kQuickStop);
 }
 
 }  // namespace

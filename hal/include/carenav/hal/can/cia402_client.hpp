@@ -269,7 +269,6 @@ class Cia402Client {
   TimeNs next_heartbeat_ = 0;
   bool send_reset_ = false;
   TimeNs reset_resend_at_ = 0;  ///< NMT reset communication is repeated to silent drives
-  bool restart_requested_ = false;
   bool fault_reset_edge_sent_ = false;
   double cmd_left_ = 0.0, cmd_right_ = 0.0;
   std::uint64_t sync_index_ = 0;

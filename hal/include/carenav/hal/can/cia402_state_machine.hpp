@@ -75,7 +75,8 @@ DriveCommand decode_controlword(std::uint16_t cw, std::uint16_t previous_cw);
 DriveState apply_command(DriveState s, DriveCommand c);
 
 /// Controller side: the next command that moves a drive in `s` toward Operation
-/// enabled (kNone when there or when only a fault reset helps).
+/// enabled (kNone when only a fault reset helps; kQuickStop while a quick stop is
+/// still ramping down, since disable voltage would cut the ramp short).
 DriveCommand next_command_to_enable(DriveState s);
 
 }  // namespace carenav::hal::can
