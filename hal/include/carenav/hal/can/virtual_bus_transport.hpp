@@ -6,7 +6,9 @@
 // Filters and the error mask are sent to the hub, which applies them before a frame
 // is written to this node's socket (as the kernel does before its receive queue, so
 // a node with a narrow filter does not overflow on a busy bus), and are applied again
-// here, so set_filters() takes effect at once for frames already in flight.
+// here, so set_filters() takes effect at once for frames already in flight. A
+// wider filter or error mask takes effect when the hub has read it: frames the hub
+// handled before that were judged by the old settings (configure before traffic).
 //
 // Bus-off: the hub announces bus state in BusState packets, read by receive(); from
 // then on send() returns kBusOff until the hub announces recovery. Frames sent before
