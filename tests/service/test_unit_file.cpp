@@ -51,16 +51,21 @@ std::string built_binary(const std::string& unit) {
   return {};
 }
 
-// A copy of a unit in a fresh folder, ExecStart on the built binary.
+const char* const kUnits[] = {"carenav.service", "carenav-canbus.service", "carenav-drive-emulator.service"};
+
+// Copies of our units in a fresh folder (they refer to each other), ExecStart
+// on the built binaries (/bin/true for one not built); path() is the one under test.
 class UnitCopy {
  public:
   explicit UnitCopy(const std::string& name = "carenav.service") : name_(name) {
     dir_ = std::filesystem::temp_directory_path() / ("carenav-unit-" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
-    std::string unit = read_unit(name);
-    unit = std::regex_replace(unit, std::regex("\nExecStart=/usr/bin/[a-z-]+ "), "\nExecStart=" + built_binary(name) + " ");
-    std::ofstream(path()) << unit;
+    for (const std::string u : kUnits) {
+      const std::string bin = built_binary(u).empty() ? "/bin/true" : built_binary(u);
+      std::ofstream(dir_ / u) << std::regex_replace(read_unit(u), std::regex("\nExecStart=/usr/bin/[a-z-]+ "),
+                                                    "\nExecStart=" + bin + " ");
+    }
   }
   ~UnitCopy() {
     std::error_code ec;
