@@ -22,3 +22,8 @@ foreach(dir core rt hal estimation planning integration hil service)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# libFuzzer targets (preset `fuzz`, scripts/run-fuzz.sh).
+if(CARENAV_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -209,10 +209,11 @@ ScipError decode_reply(std::string_view bytes, std::span<std::uint32_t> values, 
   int line_no = 1;
   if (!next_line(bytes, pos, line)) return error(bytes.empty() ? ScipErrorKind::kEmpty : ScipErrorKind::kUnterminated, 1);
   if (line.empty()) return error(ScipErrorKind::kEmpty, 1);
-  if (line.size() < 2) return error(ScipErrorKind::kBadEcho, 1);
+  // Devices echo whatever line they got, however short.
   out.echo = line;
   out.command = line.starts_with("SCIP") ? line : line.substr(0, 2);
-  const bool scan_cmd = (line[0] == 'M' || line[0] == 'G') && (line[1] == 'D' || line[1] == 'S');
+  const bool scan_cmd =
+      line.size() >= 2 && (line[0] == 'M' || line[0] == 'G') && (line[1] == 'D' || line[1] == 'S');
   // A device echoes a malformed scan command too, with an error status: only a
   // success or data reply needs a well-formed echo.
   const bool bad_scan_echo = scan_cmd && !parse_scan_command(line, out.scan);

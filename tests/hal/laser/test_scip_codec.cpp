@@ -199,7 +199,8 @@ TEST(ScipCodec, RejectsMalformedReplies) {
   EXPECT_EQ(decode_reply("", values, r).kind, ScipErrorKind::kEmpty);
   EXPECT_EQ(decode_reply("\n\n", values, r).kind, ScipErrorKind::kEmpty);
   EXPECT_EQ(decode_reply("MD0000000001000", values, r).kind, ScipErrorKind::kUnterminated);
-  EXPECT_EQ(decode_reply("M\n00P\n\n", values, r).kind, ScipErrorKind::kBadEcho);
+  ASSERT_TRUE(decode_reply("M\n0E" + std::string(1, ref::checksum("0E")) + "\n\n", values, r).ok());  // echo of a 1-char line
+  EXPECT_EQ(r.command, "M");
   EXPECT_EQ(decode_reply("MD00000000010x0\n00P\n\n", values, r).kind, ScipErrorKind::kBadEcho);
   // The same echo with an error status is the device rejecting our command: decoded.
   ASSERT_TRUE(decode_reply("MD00000000010x0\n" + ref::line("07") + "\n", values, r).ok());
