@@ -9,3 +9,6 @@ target_sources(carenav_hal PRIVATE
   src/log/foxglove_schemas.cpp
   src/log/foxglove_messages.cpp)
 target_link_libraries(carenav_hal PRIVATE PkgConfig::ZSTD nlohmann_json::nlohmann_json)
+add_executable(carenav-mcap-check src/log/mcap_check_main.cpp)
+target_link_libraries(carenav-mcap-check PRIVATE carenav::hal carenav_warnings)
+install(TARGETS carenav-mcap-check RUNTIME DESTINATION bin)

@@ -40,3 +40,16 @@ set_tests_properties(hal.log.mcap_node_validate_rejects_flipped_byte PROPERTIES
 set_tests_properties(hal.log.mcap_node_validate_rejects_wrong_count PROPERTIES
   FIXTURES_REQUIRED carenav_mcap_files LABELS hal TIMEOUT 120
   PASS_REGULAR_EXPRESSION "/scan: [0-9]+ messages, expected [0-9]+")
+
+# carenav-mcap-check: clean files pass, the flipped chunk byte is reported with its offset.
+add_test(NAME hal.log.mcap_check_clean
+         COMMAND carenav-mcap-check ${_mcap_dir}/log_zstd.mcap ${_mcap_dir}/log_none.mcap)
+add_test(NAME hal.log.mcap_check_flipped COMMAND carenav-mcap-check ${_mcap_dir}/flipped.mcap)
+set_tests_properties(hal.log.mcap_check_clean PROPERTIES
+  FIXTURES_REQUIRED carenav_mcap_files LABELS hal PASS_REGULAR_EXPRESSION "OK \\(data CRC verified")
+set_tests_properties(hal.log.mcap_check_flipped PROPERTIES
+  FIXTURES_REQUIRED carenav_mcap_files LABELS hal WILL_FAIL TRUE)
+add_test(NAME hal.log.mcap_check_flipped_says_where COMMAND carenav-mcap-check ${_mcap_dir}/flipped.mcap)
+set_tests_properties(hal.log.mcap_check_flipped_says_where PROPERTIES
+  FIXTURES_REQUIRED carenav_mcap_files LABELS hal
+  PASS_REGULAR_EXPRESSION "flipped.mcap: offset [0-9]+: Chunk CRC mismatch")
