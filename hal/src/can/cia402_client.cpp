@@ -57,6 +57,15 @@ BusError classify_error_frame(const can_frame& f) {
   return BusError::kErrorFrame;
 }
 
+BusError bus_error_from_status(IoStatus s, bool& is_error) {
+  is_error = s != IoStatus::kOk && s != IoStatus::kWouldBlock;
+  switch (s) {
+    case IoStatus::kBusOff: return BusError::kBusOff;
+    case IoStatus::kClosed: return BusError::kClosed;
+    default: return BusError::kTransportError;
+  }
+}
+
 double DriveBusConfig::counts_per_radian() const {
   return static_cast<double>(counts_per_rev) * static_cast<double>(gear_motor_revs) /
          static_cast<double>(std::max<std::uint32_t>(gear_shaft_revs, 1)) / (2.0 * std::numbers::pi);
@@ -144,6 +153,10 @@ void Cia402Client::build_sdo_steps() {
   // The node id is added per drive when the request is encoded (COB-ID steps carry
   // the function code only; see send_sdo).
   verify(0x1000, 0, 0x0192, 0xFFFF);  // CiA 402 device profile
+  // A drive may still be enabled from before (controller restart, recovery): stop
+  // it first — quick stop ramps an enabled drive down and disables the others.
+  write(0x60FF, 0, 4, 0);
+  write(0x6040, 0, 2, controlword::kQuickStop);
   // Heartbeat first, so the consumer can be armed before the long configuration.
   write(0x1017, 0, 2, config_.drive_heartbeat_ms);
   verify(0x1017, 0, config_.drive_heartbeat_ms, 0xFFFF);
@@ -586,7 +599,7 @@ void Cia402Client::update_controlwords(TimeNs now) {
   switch (phase_) {
     case ClientPhase::kEnabling:
       for (auto& d : drives_) {
-        d.controlword = d.tpdo_seen ? controlword_for(next_command_to_enable(d.st.state)) : controlword::kDisableVoltage;
+        d.controlword = controlword_for(next_command_to_enable(d.st.state));
         d.target_raw = 0;
       }
       if (both_enabled) {
@@ -682,6 +695,8 @@ void Cia402Client::emit_sync_and_rpdos(TimeNs now, FrameSink& sink) {
   last_sync_ = now;
   update_controlwords(now);
   for (auto& d : drives_) {
+    // No command before the drive's state is known: any controlword is a command.
+    if (!d.tpdo_seen) continue;
     can_frame f{};
     f.can_id = cob::kRpdo1 + d.node;
     f.len = 6;

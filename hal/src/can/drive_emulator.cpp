@@ -179,7 +179,10 @@ void DriveEmulator::reset_communication(TimeNs now) {
 void DriveEmulator::handle_nmt(const NmtMessage& m, TimeNs now) {
   if (m.node != 0 && m.node != config_.node_id) return;
   if (!booted_) return;  // still initialising: NMT has no effect until boot-up
-  const NmtState before = nmt_;
+  // Leaving Operational while enabled loses the PDO command channel: quick stop
+  // (the 0x6007 "abort connection" reaction), also before a communication reset.
+  if (nmt_ == NmtState::kOperational && m.command != NmtCommand::kStart && state_ == DriveState::kOperationEnabled)
+    state_ = DriveState::kQuickStopActive;
   switch (m.command) {
     case NmtCommand::kStart: nmt_ = NmtState::kOperational; break;
     case NmtCommand::kStop: nmt_ = NmtState::kStopped; break;
@@ -187,10 +190,6 @@ void DriveEmulator::handle_nmt(const NmtMessage& m, TimeNs now) {
     case NmtCommand::kResetNode: power_cycle(now); return;
     case NmtCommand::kResetCommunication: reset_communication(now); return;
   }
-  // Leaving Operational while enabled loses the PDO command channel: quick stop
-  // (the 0x6007 "abort connection" reaction).
-  if (before == NmtState::kOperational && nmt_ != NmtState::kOperational && state_ == DriveState::kOperationEnabled)
-    state_ = DriveState::kQuickStopActive;
 }
 
 void DriveEmulator::send_emcy(std::uint16_t code, TimeNs now, FrameSink& sink) {

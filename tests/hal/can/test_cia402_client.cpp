@@ -390,6 +390,20 @@ TEST(Cia402Client, EnableDuringQuickStopLetsTheRampFinish) {
   EXPECT_LT(std::fabs(h.drives[0].wheel_velocity()), 0.1);
 }
 
+TEST(Cia402Client, RestartWhileDrivesTurnStopsThemFirst) {
+  Harness h;
+  ASSERT_TRUE(h.start_and_wait_operational());
+  h.client.set_wheel_velocity(6.0, 6.0);
+  h.run_for(1.0);
+  // A new bring-up (controller restart) must not inherit the old target.
+  h.client.start(h.now);
+  ASSERT_TRUE(h.run_until([&h] { return h.client.operational(); }, 3.0)) << h.client.safe_reason_text();
+  EXPECT_LT(std::fabs(h.drives[0].wheel_velocity()), 0.05);
+  EXPECT_EQ(h.drives[0].od().get(0x60FF, 0), 0u);
+  h.run_for(0.5);
+  EXPECT_LT(std::fabs(h.drives[1].wheel_velocity()), 0.05);
+}
+
 TEST(Cia402Client, BusOffAndErrorFrames) {
   Harness h;
   ASSERT_TRUE(h.start_and_wait_operational());
@@ -407,6 +421,26 @@ TEST(Cia402Client, BusOffAndErrorFrames) {
   // A later cause does not overwrite the first.
   h.client.on_bus_error(BusError::kClosed, h.now);
   EXPECT_EQ(h.client.safe_reason(), SafeReason::kBusOff);
+  bool is_error = true;
+  (void)bus_error_from_status(IoStatus::kWouldBlock, is_error);
+  EXPECT_FALSE(is_error);
+  EXPECT_EQ(bus_error_from_status(IoStatus::kBusOff, is_error), BusError::kBusOff);
+  EXPECT_TRUE(is_error);
+  EXPECT_EQ(bus_error_from_status(IoStatus::kClosed, is_error), BusError::kClosed);
+  EXPECT_EQ(bus_error_from_status(IoStatus::kError, is_error), BusError::kTransportError);
+}
+
+TEST(Cia402Client, TransportClosedLatches) {
+  Harness h;
+  ASSERT_TRUE(h.start_and_wait_operational());
+  h.client.on_bus_error(BusError::kTransportError, h.now);
+  EXPECT_TRUE(h.client.operational());  // a single failed send is counted only
+  h.client.on_bus_error(BusError::kClosed, h.now);
+  EXPECT_EQ(h.client.safe_reason(), SafeReason::kTransportClosed);
+  // Recovery repeats the whole bring-up (NMT reset communication first).
+  ASSERT_TRUE(h.client.fault_reset());
+  EXPECT_EQ(h.client.phase(), ClientPhase::kBooting);
+  ASSERT_TRUE(h.run_until([&h] { return h.client.operational(); }, 3.0)) << h.client.safe_reason_text();
 }
 
 TEST(Cia402Client, MalformedFramesFromDrivesAreCountedAndSkipped) {

@@ -112,6 +112,9 @@ enum class BusError : std::uint8_t {
 };
 /// The class of an error frame (CAN_ERR_FLAG) by its CAN_ERR_* bits.
 BusError classify_error_frame(const can_frame& f);
+/// For a failed CanTransport::send/receive (kOk and kWouldBlock are not errors:
+/// the result is then meaningless and `is_error` false).
+BusError bus_error_from_status(IoStatus s, bool& is_error);
 
 /// Feedback of one wheel, in wheel radians (direction inversion applied).
 struct WheelFeedback {
