@@ -5,10 +5,13 @@
 // CAN thread moves frames between it and a CanTransport.
 //
 // Bring-up (start): NMT reset communication → boot-up heartbeat of each drive →
-// SDO configuration (device type and encoder resolution checked, gear ratio,
-// mode, ramps, PDO mapping, heartbeat times; mode display and heartbeat time read
-// back) → NMT start → shutdown → switch on → enable operation, driven by the
-// statusword in TPDO1. Running: SYNC at the configured rate, then one RPDO1 per
+// SDO configuration (device type checked; target 0 and a quick stop for a drive
+// still enabled from before; heartbeat time; encoder resolution checked; gear
+// ratio, mode, ramps, PDO mapping, consumer heartbeat; mode display, heartbeat
+// times read back) → NMT start → shutdown → switch on → enable operation, driven
+// by the statusword in TPDO1 (no RPDO goes to a drive before its first TPDO).
+// Lost NMT commands are repeated (reset to a silent drive every boot_timeout/4,
+// start to a drive whose heartbeat still says pre-operational). Running: SYNC at the configured rate, then one RPDO1 per
 // drive (controlword + target velocity). Safety: controller heartbeat producer
 // (the drives quick-stop when it stops), heartbeat consumer per drive, EMCY and
 // statusword monitoring, bus-off; any of these latches a safe state (quick stop
