@@ -90,6 +90,8 @@ class VirtualBusHub {
   /// Counters. While the thread runs, ask VirtualBusControl instead (these read the
   /// hub thread's state without synchronisation). Not real-time safe.
   [[nodiscard]] HubStats stats() const;
+  /// One entry per used slot, in slot order: its current connection, or the last
+  /// one if it is free now (a reused slot starts from zero).
   [[nodiscard]] std::vector<HubNodeStats> node_stats() const;
 
  private:
