@@ -388,12 +388,10 @@ int VirtualBusHub::read_node(int slot, TimeNs now, int limit) {
 }
 
 void VirtualBusHub::pump(TimeNs now) {
-  for (;;) {
-    int read = 0;
-    for (std::size_t i = 0; i < nodes_.size(); ++i) {
-      if (nodes_[i].fd >= 0) read += read_node(static_cast<int>(i), now, 1 << 30);
-    }
-    if (read == 0) break;
+  // One pass is enough: in this mode the nodes are driven by the pumping thread,
+  // so nothing new is sent while the pass runs (the hub only writes to nodes).
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    if (nodes_[i].fd >= 0) read_node(static_cast<int>(i), now, 1 << 30);
   }
   deliver_due(now);
 }

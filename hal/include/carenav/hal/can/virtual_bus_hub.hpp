@@ -61,9 +61,10 @@ class VirtualBusHub {
   /// Deterministic mode only; returns false (and closes fd) when no slot is free.
   bool adopt_connection(int fd);
 
-  /// Reads every pending packet of every node (slot order, until all are empty),
-  /// then delivers the frames whose delay has elapsed at `now`. Deterministic mode
-  /// only. Real-time safe except for stats queries from control clients.
+  /// Reads every pending packet of every node (slot order, one pass: the nodes
+  /// must be driven by the calling thread), then delivers the frames whose delay
+  /// has elapsed at `now`. Deterministic mode only. Real-time safe except for
+  /// stats queries from control clients.
   void pump(TimeNs now);
 
   /// Serves `socket_path` from a new thread. Removes a stale socket file nobody
