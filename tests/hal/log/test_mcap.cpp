@@ -1,5 +1,6 @@
 // MCAP writer and reader: round trips (both compressions, many chunks), the
 // summary, crash-truncated files, corrupt chunks and magic, API misuse.
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -7,7 +8,6 @@
 
 #include <gtest/gtest.h>
 
-#include "../test_helpers.hpp"
 #include "carenav/hal/log/crc32.hpp"
 #include "carenav/hal/log/mcap_format.hpp"
 #include "carenav/hal/log/mcap_reader.hpp"
@@ -16,7 +16,22 @@
 namespace carenav::hal {
 namespace {
 
-using test::temp_dir;
+// A fresh directory per test, removed at the end ('/' of parameterised names flattened).
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string("carenav_hal_log_") + info->test_suite_name() + "_" + info->name();
+    std::replace(name.begin(), name.end(), '/', '_');
+    path = std::filesystem::path(::testing::TempDir()) / name;
+    std::filesystem::remove_all(path);
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
 using test::TestLog;
 using test::write_test_log;
 
@@ -56,7 +71,8 @@ TEST(Crc32, KnownValueAndIncremental) {
 class McapRoundTrip : public ::testing::TestWithParam<McapCompression> {};
 
 TEST_P(McapRoundTrip, ExactBytesOrderAndCounts) {
-  const auto path = temp_dir() / "log.mcap";
+  const TempDir tmp;
+  const auto path = tmp.path / "log.mcap";
   const TestLog log = write_test_log(path, GetParam(), 16 * 1024);
   McapReader reader;
   const auto got = reader.read_all(path, McapOrder::kFile);
@@ -85,7 +101,8 @@ TEST_P(McapRoundTrip, ExactBytesOrderAndCounts) {
 }
 
 TEST_P(McapRoundTrip, LogTimeOrderIsStable) {
-  const auto path = temp_dir() / "jitter.mcap";
+  const TempDir tmp;
+  const auto path = tmp.path / "jitter.mcap";
   const TestLog log = write_test_log(path, GetParam(), 8 * 1024, 300, /*jitter=*/true);
   std::vector<std::size_t> order(log.messages.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -105,7 +122,8 @@ INSTANTIATE_TEST_SUITE_P(Compressions, McapRoundTrip,
                          [](const auto& p) { return p.param == McapCompression::kZstd ? "zstd" : "none"; });
 
 TEST(McapWriter, EmptyLogIsValid) {
-  const auto path = temp_dir() / "empty.mcap";
+  const TempDir tmp;
+  const auto path = tmp.path / "empty.mcap";
   McapWriter w;
   w.open(path);
   w.add_channel(0, "/nothing", "json");
@@ -117,7 +135,8 @@ TEST(McapWriter, EmptyLogIsValid) {
 }
 
 TEST(McapWriter, MisuseIsReported) {
-  const auto dir = temp_dir();
+  const TempDir tmp;
+  const auto& dir = tmp.path;
   McapWriter w;
   EXPECT_THROW(w.add_schema("a", "b", "c"), std::logic_error);
   McapWriterOptions bad;
@@ -152,7 +171,8 @@ TEST(McapWriter, MisuseIsReported) {
 // A writer that dies: everything up to the last flushed chunk is readable, and the
 // reader says where the file stops.
 TEST(McapReader, UnclosedFileKeepsFlushedChunks) {
-  const auto dir = temp_dir();
+  const TempDir tmp;
+  const auto& dir = tmp.path;
   const auto path = dir / "live.mcap";
   McapWriter w;
   McapWriterOptions o;
@@ -178,7 +198,8 @@ TEST(McapReader, UnclosedFileKeepsFlushedChunks) {
 }
 
 TEST(McapReader, TruncatedAtManyOffsets) {
-  const auto dir = temp_dir();
+  const TempDir tmp;
+  const auto& dir = tmp.path;
   const auto path = dir / "full.mcap";
   write_test_log(path, McapCompression::kZstd, 4096, 150);
   McapReader full_reader;
@@ -216,7 +237,8 @@ TEST(McapReader, TruncatedAtManyOffsets) {
 }
 
 TEST(McapReader, FlippedByteInChunkIsACrcErrorAtTheChunk) {
-  const auto dir = temp_dir();
+  const TempDir tmp;
+  const auto& dir = tmp.path;
   const auto path = dir / "none.mcap";
   write_test_log(path, McapCompression::kNone, 4096, 150);
   McapReader full_reader;
@@ -257,7 +279,8 @@ TEST(McapReader, FlippedByteInChunkIsACrcErrorAtTheChunk) {
 }
 
 TEST(McapReader, FlippedByteInZstdChunkSkipsThatChunk) {
-  const auto dir = temp_dir();
+  const TempDir tmp;
+  const auto& dir = tmp.path;
   const auto path = dir / "zstd.mcap";
   write_test_log(path, McapCompression::kZstd, 4096, 150);
   McapReader full_reader;
@@ -281,7 +304,8 @@ TEST(McapReader, FlippedByteInZstdChunkSkipsThatChunk) {
 }
 
 TEST(McapReader, CorruptLengthStopsWithOffset) {
-  const auto dir = temp_dir();
+  const TempDir tmp;
+  const auto& dir = tmp.path;
   const auto path = dir / "a.mcap";
   write_test_log(path, McapCompression::kZstd, 4096, 100);
   McapReader full_reader;
@@ -309,7 +333,8 @@ TEST(McapReader, CorruptLengthStopsWithOffset) {
 }
 
 TEST(McapReader, WrongMagicAndNonFiles) {
-  const auto dir = temp_dir();
+  const TempDir tmp;
+  const auto& dir = tmp.path;
   const auto path = dir / "a.mcap";
   write_test_log(path, McapCompression::kNone, 4096, 20);
   std::string bytes = slurp(path);
@@ -344,7 +369,8 @@ TEST(McapReader, WrongMagicAndNonFiles) {
 }
 
 TEST(McapReader, FlippedByteInSummaryIsASummaryCrcError) {
-  const auto dir = temp_dir();
+  const TempDir tmp;
+  const auto& dir = tmp.path;
   const auto path = dir / "a.mcap";
   write_test_log(path, McapCompression::kZstd, 4096, 50);
   std::string bytes = slurp(path);
@@ -361,7 +387,8 @@ TEST(McapReader, FlippedByteInSummaryIsASummaryCrcError) {
 
 // Fuzz-like sweep: a flipped byte anywhere never crashes or throws.
 TEST(McapReader, FlippedBytesAnywhereAreReportedNotThrown) {
-  const auto dir = temp_dir();
+  const TempDir tmp;
+  const auto& dir = tmp.path;
   const auto path = dir / "a.mcap";
   write_test_log(path, McapCompression::kZstd, 2048, 40);
   const std::string bytes = slurp(path);
@@ -383,7 +410,8 @@ namespace carenav::hal {
 namespace {
 
 TEST(McapReader, MessageIndexesAreCheckedAgainstTheChunk) {
-  const auto dir = temp_dir();
+  const TempDir tmp;
+  const auto& dir = tmp.path;
   const auto path = dir / "a.mcap";
   write_test_log(path, McapCompression::kNone, 4096, 60);
   McapReader full_reader;
