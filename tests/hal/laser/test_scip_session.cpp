@@ -120,6 +120,19 @@ TEST(ScipSession, CorruptedScansAreCountedAndSkipped) {
   EXPECT_TRUE(l.ses.streaming());
 }
 
+TEST(ScipSession, GarbageBetweenRepliesIsCountedAndSkipped) {
+  Loop l;
+  l.connect();
+  ASSERT_TRUE(l.ses.streaming());
+  const std::string scan = testref::scan_reply("MD0044072501000", "99", 10, std::vector<std::uint32_t>(682, 777), 3);
+  // A whole garbage "reply", then garbage glued in front of a scan (that scan is lost), then a good scan.
+  l.ses.receive("\x01\xff noise\n\n" + std::string("xx") + scan + scan, 0, l.sink);
+  EXPECT_EQ(l.ses.counters().corrupt_replies, 2u);
+  ASSERT_EQ(l.sink.scans.size(), 1u);
+  EXPECT_FLOAT_EQ(l.sink.scans[0].ranges[0], 0.777f);
+  EXPECT_TRUE(l.ses.streaming());
+}
+
 TEST(ScipSession, UnwrapsThe24BitDeviceClock) {
   Loop l(urg04(), {}, {}, (1u << 24) - 250);  // wraps between the 3rd and 4th scan
   l.connect();
