@@ -64,6 +64,10 @@ int VirtualBusHub::free_slot() const {
 }
 
 void VirtualBusHub::open_slot(int slot, int fd, bool handshaken) {
+  // Room for bursts to a node that reads once per cycle (~270 frames with the
+  // default 208 KiB; the kernel caps the request at net.core.wmem_max). Best effort.
+  const int sndbuf = 1 << 20;
+  (void)::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof sndbuf);
   Node& n = nodes_[static_cast<std::size_t>(slot)];
   n.fd = fd;
   n.handshaken = handshaken;
@@ -384,12 +388,10 @@ int VirtualBusHub::read_node(int slot, TimeNs now, int limit) {
 }
 
 void VirtualBusHub::pump(TimeNs now) {
-  for (;;) {
-    int read = 0;
-    for (std::size_t i = 0; i < nodes_.size(); ++i) {
-      if (nodes_[i].fd >= 0) read += read_node(static_cast<int>(i), now, 1 << 30);
-    }
-    if (read == 0) break;
+  // One pass is enough: in this mode the nodes are driven by the pumping thread,
+  // so nothing new is sent while the pass runs (the hub only writes to nodes).
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    if (nodes_[i].fd >= 0) read_node(static_cast<int>(i), now, 1 << 30);
   }
   deliver_due(now);
 }

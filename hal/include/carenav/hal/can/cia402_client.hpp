@@ -5,10 +5,13 @@
 // CAN thread moves frames between it and a CanTransport.
 //
 // Bring-up (start): NMT reset communication → boot-up heartbeat of each drive →
-// SDO configuration (device type and encoder resolution checked, gear ratio,
-// mode, ramps, PDO mapping, heartbeat times; mode display and heartbeat time read
-// back) → NMT start → shutdown → switch on → enable operation, driven by the
-// statusword in TPDO1. Running: SYNC at the configured rate, then one RPDO1 per
+// SDO configuration (device type checked; target 0 and a quick stop for a drive
+// still enabled from before; heartbeat time; encoder resolution checked; gear
+// ratio, mode, ramps, PDO mapping, consumer heartbeat; mode display, heartbeat
+// times read back) → NMT start → shutdown → switch on → enable operation, driven
+// by the statusword in TPDO1 (no RPDO goes to a drive before its first TPDO).
+// Lost NMT commands are repeated (reset to a silent drive every boot_timeout/4,
+// start to a drive whose heartbeat still says pre-operational). Running: SYNC at the configured rate, then one RPDO1 per
 // drive (controlword + target velocity). Safety: controller heartbeat producer
 // (the drives quick-stop when it stops), heartbeat consumer per drive, EMCY and
 // statusword monitoring, bus-off; any of these latches a safe state (quick stop
@@ -112,6 +115,9 @@ enum class BusError : std::uint8_t {
 };
 /// The class of an error frame (CAN_ERR_FLAG) by its CAN_ERR_* bits.
 BusError classify_error_frame(const can_frame& f);
+/// For a failed CanTransport::send/receive (kOk and kWouldBlock are not errors:
+/// the result is then meaningless and `is_error` false).
+BusError bus_error_from_status(IoStatus s, bool& is_error);
 
 /// Feedback of one wheel, in wheel radians (direction inversion applied).
 struct WheelFeedback {
@@ -269,7 +275,6 @@ class Cia402Client {
   TimeNs next_heartbeat_ = 0;
   bool send_reset_ = false;
   TimeNs reset_resend_at_ = 0;  ///< NMT reset communication is repeated to silent drives
-  bool restart_requested_ = false;
   bool fault_reset_edge_sent_ = false;
   double cmd_left_ = 0.0, cmd_right_ = 0.0;
   std::uint64_t sync_index_ = 0;

@@ -11,6 +11,10 @@
 //  - threaded: start(path) serves a listening Unix SOCK_SEQPACKET socket from its
 //    own thread on CLOCK_MONOTONIC; VirtualBusTransport::connect(path) and
 //    VirtualBusControl talk to it. stop() joins the thread and removes the socket.
+// Ordering: each connection's packets are handled in the order sent. Across
+// connections the hub reads slot by slot (pump: everything pending per node;
+// threaded: up to 64 packets per node per wake-up), so a frame from node A and a
+// command from a control client sent right after it may be handled either way.
 // The wire format is in virtual_bus_wire.hpp.
 #include <atomic>
 #include <array>
@@ -57,9 +61,10 @@ class VirtualBusHub {
   /// Deterministic mode only; returns false (and closes fd) when no slot is free.
   bool adopt_connection(int fd);
 
-  /// Reads every pending packet of every node (slot order, until all are empty),
-  /// then delivers the frames whose delay has elapsed at `now`. Deterministic mode
-  /// only. Real-time safe except for stats queries from control clients.
+  /// Reads every pending packet of every node (slot order, one pass: the nodes
+  /// must be driven by the calling thread), then delivers the frames whose delay
+  /// has elapsed at `now`. Deterministic mode only. Real-time safe except for
+  /// stats queries from control clients.
   void pump(TimeNs now);
 
   /// Serves `socket_path` from a new thread. Removes a stale socket file nobody
@@ -86,6 +91,8 @@ class VirtualBusHub {
   /// Counters. While the thread runs, ask VirtualBusControl instead (these read the
   /// hub thread's state without synchronisation). Not real-time safe.
   [[nodiscard]] HubStats stats() const;
+  /// One entry per used slot, in slot order: its current connection, or the last
+  /// one if it is free now (a reused slot starts from zero).
   [[nodiscard]] std::vector<HubNodeStats> node_stats() const;
 
  private:
