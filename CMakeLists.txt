@@ -8,6 +8,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(CARENAV_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CARENAV_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(CARENAV_BUILD_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 include(cmake/Warnings.cmake)
 include(cmake/Systemd.cmake)

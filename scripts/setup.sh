@@ -15,6 +15,7 @@ packages=(
   libopenni2-dev                      # depth cameras (OpenNI2; its Dummy device in tests)
   libsystemd-dev                      # sd_notify / watchdog for the boot service
   libzstd-dev                         # MCAP chunk compression
+  zlib1g-dev                          # gzip-compressed recorded laser scans
   systemd                             # systemd-analyze verify in the service tests
   clang libclang-rt-14-dev            # libFuzzer targets (fuzz preset)
   libgtest-dev libgmock-dev           # unit and integration tests
@@ -30,15 +31,14 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#packages[@]} packages present"
-  exit 0
+else
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  echo "setup: done"
 fi
-
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-echo "setup: installing ${missing[*]}"
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
-echo "setup: done"
 
 # --- mcap-validate (tools/mcap-validate): node packages for the MCAP validator ctests ---
 # Installs node/npm from Debian only when missing; runs `npm ci` only when
