@@ -98,4 +98,35 @@ WorldSnapshot EstimationPipeline::make_snapshot_prototype() const {
   return s;
 }
 
+std::size_t EstimationPipeline::on_depth_points(std::span<const Eigen::Vector3f> points_base, TimeNs stamp) {
+  if (!pose_.valid()) {
+    ++stats_.depth_rejected_no_pose;
+    return 0;
+  }
+  Pose2 X_map_base = pose_.X_map_base();
+  if (pose_.odometry().initialised()) {
+    const double limit = config_.max_scan_extrapolation_s;
+    const double dt = std::clamp(to_seconds(stamp - pose_.odometry().stamp()), -limit, limit);
+    X_map_base = integrate_twist(X_map_base, pose_.velocity(), dt);
+  }
+  obstacles_.recentre(X_map_base.x, X_map_base.y);  // as a scan would: the window follows the robot
+  const double c = std::cos(X_map_base.yaw), s = std::sin(X_map_base.yaw);
+  std::size_t marked = 0;
+  for (const Eigen::Vector3f& p : points_base) {
+    if (!p.allFinite()) {
+      ++stats_.depth_points_rejected;
+      continue;
+    }
+    const double px = static_cast<double>(p.x()), py = static_cast<double>(p.y());
+    const double x = X_map_base.x + c * px - s * py;
+    const double y = X_map_base.y + s * px + c * py;
+    obstacles_.mark_point(x, y);  // outside the window: ignored by the layer
+    ++marked;
+  }
+  ++stats_.depth_frames;
+  stats_.depth_points_marked += marked;
+  if (marked > 0) costmap_dirty_ = true;
+  return marked;
+}
+
 }  // namespace carenav::estimation

@@ -73,6 +73,34 @@ TEST(EstimationPipeline, FoldsTheScanAtTheLaserPose) {
   EXPECT_EQ(o.occupancy_at(1.0, 0.4), Occupancy::kFree);  // behind the laser, under the robot
 }
 
+TEST(EstimationPipeline, DepthPointsMarkAtTheRobotPoseAndNeverClear) {
+  EstimationPipeline p(config());
+  const std::vector<Eigen::Vector3f> table{{1.0f, 0.5f, 0.7f}, {1.0f, -0.5f, 0.7f}};
+  EXPECT_EQ(p.on_depth_points(table, 1), 0u);  // no pose yet
+  EXPECT_EQ(p.stats().depth_rejected_no_pose, 1u);
+  p.set_initial_pose({2.0, 3.0, kPi / 2});
+  // base_link x = 1 ahead is map +y; base_link y = +0.5 (left) is map −x.
+  EXPECT_EQ(p.on_depth_points(table, 2), 2u);
+  const ObstacleLayer& o = p.obstacles();
+  EXPECT_EQ(o.occupancy_at(1.5, 4.0), Occupancy::kOccupied);
+  EXPECT_EQ(o.occupancy_at(2.5, 4.0), Occupancy::kOccupied);
+  EXPECT_EQ(o.occupancy_at(2.0, 4.0), Occupancy::kUnknown);  // between: not cleared, not marked
+  // The costmap is rebuilt for the next snapshot.
+  WorldSnapshot snap = p.make_snapshot_prototype();
+  p.snapshot(snap);
+  EXPECT_EQ(snap.costmap.cost_at(1.5, 4.0), kCostLethal);
+}
+
+TEST(EstimationPipeline, NonFiniteDepthPointsAreCountedAndSkipped) {
+  EstimationPipeline p(config());
+  p.set_initial_pose({});
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<Eigen::Vector3f> pts{{nan, 0.0f, 0.5f}, {1.0f, 0.0f, 0.5f}, {0.0f, INFINITY, 0.5f}};
+  EXPECT_EQ(p.on_depth_points(pts, 1), 1u);
+  EXPECT_EQ(p.stats().depth_points_rejected, 2u);
+  EXPECT_EQ(p.obstacles().occupancy_at(1.0, 0.0), Occupancy::kOccupied);
+}
+
 TEST(EstimationPipeline, ExtrapolatesThePoseToTheScanStamp) {
   EstimationConfig c = config();
   c.X_base_laser = {0.0, 0.0, 0.0};

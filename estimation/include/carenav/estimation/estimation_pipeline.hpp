@@ -3,6 +3,9 @@
 // laser → local costmap, both → WorldSnapshot for the planner. The runtime drains
 // its queues into the on_*() methods and publishes snapshot() after each scan.
 #include <cstdint>
+#include <span>
+
+#include <Eigen/Core>
 
 #include "carenav/core/pose.hpp"
 #include "carenav/core/samples.hpp"
@@ -45,6 +48,15 @@ class EstimationPipeline {
   /// accepted scan, no valid pose yet. Real-time safe.
   [[nodiscard]] bool on_scan(const LaserScan& scan);
 
+  /// Marks obstacle points seen by a depth camera (base_link, already cut to the
+  /// robot's height band by DepthPointCloud) in the costmap, at the pose carried to
+  /// `stamp`. Depth cameras see what the laser plane misses (table tops, bed
+  /// frames, overhangs) but only mark: they never clear, since a depth image does
+  /// not say which cells in the laser plane are free. Non-finite points are counted
+  /// and skipped; no pose yet rejects the frame. Returns the points marked.
+  /// Real-time safe.
+  std::size_t on_depth_points(std::span<const Eigen::Vector3f> points_base, TimeNs stamp);
+
   /// Finalises the costmap if scans were folded since the last call, then fills a
   /// caller-owned snapshot shaped by make_snapshot_prototype(): no allocation.
   /// `people` is left as the caller set it. Real-time safe.
@@ -62,6 +74,10 @@ class EstimationPipeline {
     std::uint64_t rejected_beam_count = 0;
     std::uint64_t rejected_stamp = 0;
     std::uint64_t rejected_no_pose = 0;
+    std::uint64_t depth_frames = 0;          ///< depth point sets folded
+    std::uint64_t depth_points_marked = 0;
+    std::uint64_t depth_points_rejected = 0; ///< non-finite
+    std::uint64_t depth_rejected_no_pose = 0;
   };
   const Stats& stats() const { return stats_; }
   std::uint64_t rejected_scans() const {
