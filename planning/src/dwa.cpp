@@ -313,8 +313,12 @@ PlanResult Planner::plan(const estimation::WorldSnapshot& world, TimeNs now) {
   window_ = dynamic_window(vel, cfg_.dwa);
   sample_interval(window_.v_lo, window_.v_hi, v_samples_);
   sample_interval(window_.w_lo, window_.w_hi, w_samples_);
-  rollout(X, obs);
-  const CriticContext ctx = context(world, X, vel, gs, now);
+  // Latency compensation: roll out from where the robot will be when the command
+  // takes effect (snapshot age, bounded, plus the actuation latency).
+  const double lead = std::clamp(to_seconds(now - world.stamp), 0.0, 0.25) + cfg_.dwa.actuation_latency_s;
+  const Pose2 X0 = lead > 0.0 ? integrate_twist(X, vel, lead) : X;
+  rollout(X0, obs);
+  const CriticContext ctx = context(world, X0, vel, gs, now);
   const int best = score(ctx);
 
   int valid = 0;

@@ -36,6 +36,8 @@ void DwaConfig::validate(Validator& v) const {
   v.check(positive(w_max), "w_max", w_max, "must be finite and > 0 (rad/s)");
   v.check(positive(acc_v), "acc_v", acc_v, "must be finite and > 0 (m/s^2)");
   v.check(positive(acc_w), "acc_w", acc_w, "must be finite and > 0 (rad/s^2)");
+  v.check(std::isfinite(actuation_latency_s) && actuation_latency_s >= 0.0 && actuation_latency_s <= 0.5, "actuation_latency_s",
+          actuation_latency_s, "must be in [0, 0.5] s");
   v.check(positive(goal_tolerance), "goal_tolerance", goal_tolerance, "must be finite and > 0 (m)");
   v.check(positive(stuck_distance), "stuck_distance", stuck_distance, "must be finite and > 0 (m)");
   v.check(positive(stuck_time_s), "stuck_time_s", stuck_time_s, "must be finite and > 0 (s)");

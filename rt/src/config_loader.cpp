@@ -187,6 +187,7 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     d.get("w_max", c.w_max);
     d.get("acc_v", c.acc_v);
     d.get("acc_w", c.acc_w);
+    d.get("actuation_latency_s", c.actuation_latency_s);
     d.get("goal_tolerance", c.goal_tolerance);
     d.get("stuck_distance", c.stuck_distance);
     d.get("stuck_time_s", c.stuck_time_s);

@@ -14,6 +14,11 @@ struct DwaConfig {
   double w_max = 1.2;              ///< rad/s, |ω| limit
   double acc_v = 0.8;              ///< m/s²
   double acc_w = 2.0;              ///< rad/s²
+  /// s from this cycle's command to the wheels following it (CAN cycle, SYNC slot,
+  /// the drives' ramp and motor lag). Trajectories start from the pose predicted
+  /// this far ahead (plus the snapshot's age) at the measured velocity, not from
+  /// the measured pose: the robot keeps moving while the command travels.
+  double actuation_latency_s = 0.08;
   double goal_tolerance = 0.25;    ///< m, goal reached within this distance of the final goal
   double stuck_distance = 0.3;     ///< m, moving less than this ...
   double stuck_time_s = 10.0;      ///< s, ... for this long with an active goal reports Stuck
