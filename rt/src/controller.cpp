@@ -271,7 +271,7 @@ void Controller::run_threads(const RunOptions& options) {
     }
     // The watchdog is fed only while the planner loop makes progress.
     if (now >= next_health) {
-      if (cycles > cycles_at_last_check && options.on_healthy) options.on_healthy();
+      if (ready_sent && cycles > cycles_at_last_check && options.on_healthy) options.on_healthy();
       cycles_at_last_check = cycles;
       next_health = now + kNsPerSecond / 2;
     }

@@ -29,9 +29,15 @@ TEST(Realtime, ThreadsRunAtTheirRatesAndTheRobotMoves) {
   const auto r = c.run(o);
   EXPECT_EQ(r.outcome, rt::Outcome::Timeout) << rt::to_string(r.outcome);
   EXPECT_TRUE(r.realtime);
-  // 4 s at 10 Hz, give or take the start and the 0.3 s ramp-down tail.
+  // 4 s at 10 Hz, give or take the start and the tail: at least 0.3 s of ramp-down,
+  // then the drives are disabled over CAN (under 0.3 s more when they stand still).
   EXPECT_GE(r.planner_cycles, 38u);
-  EXPECT_LE(r.planner_cycles, 48u);
+  EXPECT_LE(r.planner_cycles, 52u);
+  for (const auto& d : r.devices) {
+    if (d.name.rfind("CAN bus", 0) == 0) {
+      EXPECT_EQ(d.state, "disabled") << d.name;
+    }
+  }
   EXPECT_GT(r.path_length_m, 0.5);
   EXPECT_GT(r.planner_wakeup.count, 30u);
   EXPECT_TRUE(r.collisions.empty());
