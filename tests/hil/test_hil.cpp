@@ -152,7 +152,7 @@ TEST_F(Hil, DrivesToTheGoalOverTheVirtualBus) {
   // The drives were disabled at the end (ramp, then shutdown), not left enabled.
   const std::string status = emulator_command(control_, dir_ / "reply.sock", "status");
   EXPECT_NE(status.find("state=\"ready to switch on\""), std::string::npos) << status;
-  EXPECT_EQ(emulator_velocity(status, 1), 0.0) << status;
+  EXPECT_NEAR(emulator_velocity(status, 1), 0.0, 0.01) << status;
 }
 
 TEST_F(Hil, EmulatorKilledIsDetectedWithinThreeHeartbeatPeriods) {

@@ -26,6 +26,7 @@ struct Loop {
   Loop(Planner& p, estimation::WorldSnapshot w, bool fixed = false) : planner(p), world(std::move(w)), fixed_costmap(fixed) {}
 
   PlanResult step() {
+    world.stamp = now;  // a fresh snapshot every cycle
     const PlanResult r = planner.plan(world, now);
     world.X_map_base = integrate_twist(world.X_map_base, r.cmd, 0.1);
     world.velocity = r.cmd;
@@ -110,8 +111,10 @@ TEST_F(DwaCorridor, TrajectoriesIntegrateExactly) {
   const Pose2 X{5.0, 10.0, 2.9};
   (void)planner.plan(snapshot(X, {0.3, 0.1}, test::make_costmap(X.translation(), 8.0)), 0);
   const TrajectoryBatch& b = planner.trajectories();
+  // Rollouts start where the robot will be when the command takes effect.
+  const Pose2 X0 = integrate_twist(X, {0.3, 0.1}, default_config().dwa.actuation_latency_s);
   for (int i = 0; i < b.count; ++i) {
-    Pose2 p = X;
+    Pose2 p = X0;
     const Twist2 t{b.v[static_cast<std::size_t>(i)], b.w[static_cast<std::size_t>(i)]};
     for (int k = 0; k < b.steps; ++k) {
       p = integrate_twist(p, t, b.dt);
@@ -128,6 +131,31 @@ TEST_F(DwaCorridor, TrajectoriesIntegrateExactly) {
     const double th = 0.05 * (k + 1);
     EXPECT_NEAR(one.x[static_cast<std::size_t>(k)], std::sin(th), 1e-12);
     EXPECT_NEAR(one.y[static_cast<std::size_t>(k)], 1.0 - std::cos(th), 1e-12);
+  }
+}
+
+TEST_F(DwaCorridor, RolloutsStartAheadByTheSnapshotAgeAndTheActuationLatency) {
+  PlannerConfig c = default_config();
+  const Pose2 X{5.0, 10.0, 0.0};
+  const Twist2 v{0.5, 0.0};
+  for (const double latency : {0.0, 0.08}) {
+    c.dwa.actuation_latency_s = latency;
+    Planner planner(map_, c);
+    ASSERT_TRUE(planner.set_goal({35.0, 10.0}));
+    auto world = snapshot(X, v, test::make_costmap(X.translation(), 8.0));
+    world.stamp = 1'000 * kNsPerMillisecond;
+    // Planned 50 ms after the snapshot: the robot has gone on at 0.5 m/s for
+    // 50 ms + the latency before the command acts. The first pose is one step on.
+    (void)planner.plan(world, world.stamp + 50 * kNsPerMillisecond);
+    const TrajectoryBatch& b = planner.trajectories();
+    const double lead = 0.05 + latency;
+    for (int i = 0; i < b.count; ++i) {
+      const Pose2 first = b.pose(i, 0);
+      const Pose2 expected = integrate_twist(integrate_twist(X, v, lead),
+                                             {b.v[static_cast<std::size_t>(i)], b.w[static_cast<std::size_t>(i)]}, b.dt);
+      ASSERT_NEAR(first.x, expected.x, 1e-9) << "latency " << latency << " trajectory " << i;
+      ASSERT_NEAR(first.y, expected.y, 1e-9);
+    }
   }
 }
 
