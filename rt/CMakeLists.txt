@@ -25,6 +25,13 @@ set(RT_CONTROLLER_SOURCES
   src/report.cpp
   src/cli.cpp
   src/service_notifier.cpp
+  # --- real sensors on device threads (issue 3) ---
+  src/devices/device_health_snapshot.cpp
+  src/devices/sensors_config.cpp
+  src/devices/sensors_config_loader.cpp
+  src/devices/laser_device.cpp
+  src/devices/depth_camera_device.cpp
+  src/devices/ir_camera_device.cpp
 )
 carenav_module(rt
   SOURCES ${RT_PRIMITIVE_SOURCES} ${RT_CONTROLLER_SOURCES}

@@ -8,3 +8,4 @@ carenav_test(test_rt_stress
   SOURCES test_spsc_queue_stress.cpp test_mailbox_stress.cpp test_histogram_stress.cpp
   LIBS carenav::rt
   LABELS stress)
+add_subdirectory(devices)

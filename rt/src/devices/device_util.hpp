@@ -1,0 +1,43 @@
+#pragma once
+// Small helpers shared by the device classes (rt/src/devices only).
+#include <time.h>
+
+#include <algorithm>
+#include <cstring>
+#include <string_view>
+
+#include "carenav/core/time.hpp"
+#include "carenav/hal/device_health.hpp"
+
+namespace carenav::rt::detail {
+
+/// Sleeps `ns` (nothing when <= 0). Real-time safe (a system call, no allocation).
+inline void sleep_ns(TimeNs ns) {
+  if (ns <= 0) return;
+  timespec ts{static_cast<time_t>(ns / kNsPerSecond), static_cast<long>(ns % kNsPerSecond)};
+  nanosleep(&ts, nullptr);
+}
+
+/// Sets the last error text and time without counting an error. Real-time safe.
+inline void note_error(hal::DeviceHealth& h, TimeNs now, std::string_view what) {
+  const std::size_t n = std::min(what.size(), h.last_error.size() - 1);
+  std::memcpy(h.last_error.data(), what.data(), n);
+  h.last_error[n] = '\0';
+  h.last_error_time = now;
+}
+
+/// Health of a driver (`driver`) plus the device's own errors (`own`) and the
+/// queue's drops: the newer last error wins. Real-time safe.
+inline hal::DeviceHealth merge_health(const hal::DeviceHealth& driver, const hal::DeviceHealth& own,
+                                      std::uint64_t queue_drops) {
+  hal::DeviceHealth h = driver;
+  h.drops += queue_drops + own.drops;
+  h.errors += own.errors;
+  if (own.last_error_time != hal::DeviceHealth::kNever && own.last_error_time >= h.last_error_time) {
+    h.last_error = own.last_error;
+    h.last_error_time = own.last_error_time;
+  }
+  return h;
+}
+
+}  // namespace carenav::rt::detail
