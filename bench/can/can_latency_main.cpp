@@ -68,14 +68,17 @@ struct Options {
   std::uint64_t seed = 1;
   double gap_min_ms = 20.0;  // random pause between commands, uniform in [min, max]
   double gap_max_ms = 80.0;
+  int heartbeat_timeout_ms = 0;  // drive heartbeat consumer timeout; 0: the production default (3 × 50 ms)
   bool lock_memory = false;
   std::string json;
 };
 
 constexpr const char* kUsage =
     "usage: carenav-can-latency [--seconds S] [--priority 0..99] [--cpu N|-1] [--seed N]\n"
-    "                           [--gap-ms MIN MAX] [--lock-memory] [--json FILE]\n"
-    "  --priority and --cpu apply to the CAN thread and the monitor thread.\n";
+    "                           [--gap-ms MIN MAX] [--heartbeat-timeout-ms MS] [--lock-memory] [--json FILE]\n"
+    "  --priority and --cpu apply to the CAN thread and the monitor thread.\n"
+    "  The measurement ends early if the client latches its safe state (e.g. a drive\n"
+    "  heartbeat missed for 150 ms on a starved machine; --heartbeat-timeout-ms widens it).\n";
 
 template <class T>
 bool parse_number(std::string_view text, T& out) {
@@ -103,6 +106,8 @@ std::optional<Options> parse(int argc, char** argv) {
     else if (arg == "--priority") ok = parse_number(val, o.priority) && o.priority >= 0 && o.priority <= 99;
     else if (arg == "--cpu") ok = parse_number(val, o.cpu) && o.cpu >= -1;
     else if (arg == "--seed") ok = parse_number(val, o.seed);
+    else if (arg == "--heartbeat-timeout-ms")
+      ok = parse_number(val, o.heartbeat_timeout_ms) && o.heartbeat_timeout_ms >= 0 && o.heartbeat_timeout_ms <= 60'000;
     else if (arg == "--gap-ms") {
       ok = i + 1 < argc && parse_number(val, o.gap_min_ms) && parse_number(std::string_view(argv[++i]), o.gap_max_ms) &&
            o.gap_min_ms >= 1.0 && o.gap_max_ms >= o.gap_min_ms;
@@ -217,6 +222,7 @@ int main(int argc, char** argv) {
     auto can_tr = can::VirtualBusTransport::connect(socket_path.string(), {.name = "carenav"});
 
     can::DriveBusConfig bus_cfg;  // defaults: nodes 1 and 2, SYNC 100 Hz
+    bus_cfg.drive_heartbeat_timeout_ms = static_cast<std::uint16_t>(o.heartbeat_timeout_ms);
     std::vector<can::DriveEmulatorConfig> drive_cfgs(2);
     drive_cfgs[0].node_id = bus_cfg.left_node_id;
     drive_cfgs[1].node_id = bus_cfg.right_node_id;
@@ -346,14 +352,21 @@ int main(int argc, char** argv) {
     }
     const TimeNs bringup = clock.now() - bringup_start;
     std::uint64_t lost = 0;
+    TimeNs measured = 0;   // length of the measurement window
+    bool ended_early = false;
     if (!stage.enabled_once()) {
       failure = "drives not enabled within " + std::to_string(kBringUpTimeout / kNsPerSecond) + " s";
     } else {
       Rng rng(o.seed);
       double target = 0.0;
       measuring.store(true, std::memory_order_release);
-      const TimeNs end = clock.now() + from_seconds(o.seconds);
+      const TimeNs begin = clock.now();
+      const TimeNs end = begin + from_seconds(o.seconds);
       for (;;) {
+        if (wiring.safety.latched()) {  // targets are zero from now on: nothing left to measure
+          ended_early = true;
+          break;
+        }
         const double gap_ms = rng.uniform(o.gap_min_ms, o.gap_max_ms);
         const TimeNs at = clock.now() + static_cast<TimeNs>(gap_ms * 1e6);
         if (at >= end || s.commands + 1 >= s.published.size()) break;
@@ -372,9 +385,10 @@ int main(int argc, char** argv) {
         while (seen.load(std::memory_order_acquire) != k && clock.now() - s.published[k] < kRoundTripTimeout) {
           clock.sleep_until(clock.now() + 200'000);
         }
-        if (seen.load(std::memory_order_acquire) != k) ++lost;
+        if (seen.load(std::memory_order_acquire) != k && !wiring.safety.latched()) ++lost;
       }
       measuring.store(false, std::memory_order_release);
+      measured = clock.now() - begin;
     }
     clock.sleep_until(clock.now() + 30 * kNsPerMillisecond);  // let the last RPDO land
     stop.store(true, std::memory_order_release);
@@ -412,12 +426,13 @@ int main(int argc, char** argv) {
     const auto& cc = stage.counters();
 
     const auto sched = [&](const ApplyResult& a) { return a.ok ? std::string("as requested") : "refused (" + a.message + ")"; };
-    std::cout << "carenav-can-latency: " << o.seconds << " s measured, CAN thread 100 Hz (PeriodicLoop + CanBusStage + "
+    std::cout << "carenav-can-latency: " << to_seconds(measured) << " s measured, CAN thread 100 Hz (PeriodicLoop + CanBusStage + "
               << "Cia402Client), drives 1 kHz, threaded virtual bus, seed " << o.seed << '\n'
               << "priority " << o.priority << (o.priority == 0 ? " (SCHED_OTHER)" : " (SCHED_FIFO)") << ", cpu " << o.cpu
               << "; CAN thread scheduling " << sched(can_applied) << "; monitor " << sched(monitor_applied)
               << "; hub and drive threads SCHED_OTHER\n"
-              << "bring-up to Operation enabled: " << us(bringup) << " µs\n";
+              << "bring-up to Operation enabled: " << us(bringup) << " µs; drive heartbeat timeout "
+              << bus_cfg.heartbeat_timeout_ms() << " ms\n";
     header("1. SYNC period jitter (monitor receive times of 0x080; period 10 ms)");
     row("SYNC interval", si);
     row("|SYNC interval - 10 ms|", sj);
@@ -440,7 +455,7 @@ int main(int argc, char** argv) {
               << cs.syncs << ", rpdos " << cs.rpdos << ", lost TPDOs " << cs.lost_tpdos << ", monitor frames "
               << s.monitor_frames << ", phase " << can::to_string(cs.phase) << '\n';
     if (wiring.safety.latched()) {
-      std::cout << "SAFE STATE: " << to_string(wiring.safety.reason()) << " (" << wiring.safety.detail() << ")\n";
+      std::cout << (ended_early ? "measurement ended early, " : "") << "SAFE STATE: " << to_string(wiring.safety.reason()) << " (" << wiring.safety.detail() << ")\n";
     }
 
     if (failure.empty() && si.count == 0) failure = "no SYNC interval measured";
@@ -449,6 +464,9 @@ int main(int argc, char** argv) {
     if (!o.json.empty()) {
       const nlohmann::json j = {
           {"seconds", o.seconds},
+          {"measured_s", to_seconds(measured)},
+          {"ended_early", ended_early},
+          {"heartbeat_timeout_ms", bus_cfg.heartbeat_timeout_ms()},
           {"priority", o.priority},
           {"cpu", o.cpu},
           {"seed", o.seed},
