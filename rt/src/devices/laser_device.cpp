@@ -27,13 +27,15 @@ LaserScan LaserDevice::make_prototype(const LaserSourceConfig& cfg) {
 }
 
 LaserDevice::LaserDevice(const LaserSourceConfig& cfg, LaserScanQueue& scans, Doorbell& doorbell,
-                         DeviceHealthMailbox& health, const char* key_prefix)
+                         DeviceHealthMailbox& health, TimeNs time_origin, const char* key_prefix)
     : cfg_(checked(cfg, key_prefix)),
+      origin_(time_origin),
       key_prefix_(key_prefix),
       client_(cfg_.scip),
       scans_(scans),
       doorbell_(doorbell),
       mailbox_(health),
+      scratch_(make_prototype(cfg_)),
       queue_drops_at_start_(scans.drops()) {
   sink_.self = this;
 }
@@ -51,14 +53,16 @@ void LaserDevice::Sink::on_scan(const LaserScan& scan) { self->on_scan(scan); }
 
 void LaserDevice::on_scan(const LaserScan& scan) {
   if (refused_) return;
-  const TimeNs now = hal::laser::ScipClient::now();
+  const TimeNs t = now();
   if (scan.ranges.size() != static_cast<std::size_t>(cfg_.expected_beams)) {
-    refuse(now, static_cast<int>(scan.ranges.size()));
+    refuse(t, static_cast<int>(scan.ranges.size()));
     return;
   }
-  scans_.push(scan);  // copy-assigns into a slot sized by make_prototype(): no allocation
+  scratch_ = scan;  // same size: no allocation
+  scratch_.stamp = scan.stamp - origin_;
+  scans_.push(scratch_);  // copy-assigns into a slot sized by make_prototype(): no allocation
   doorbell_.ring();
-  health_.record_frame(now);
+  health_.record_frame(t);
   scan_in_poll_ = true;
 }
 
@@ -95,27 +99,27 @@ void LaserDevice::absorb_counters(TimeNs now) {
 void LaserDevice::poll(TimeNs max_wait) {
   if (refused_) {
     detail::sleep_ns(max_wait);
-    publish(hal::laser::ScipClient::now());
+    publish(now());
     return;
   }
   scan_in_poll_ = false;
-  const TimeNs deadline = hal::laser::ScipClient::now() + max_wait;
+  const TimeNs deadline = now() + max_wait;
   for (;;) {
-    const TimeNs left = deadline - hal::laser::ScipClient::now();
+    const TimeNs left = deadline - now();
     const int ms = static_cast<int>(std::clamp<TimeNs>((left + kNsPerMillisecond - 1) / kNsPerMillisecond, 0, 60'000));
     client_.poll(ms, sink_);
     // Check every new connection's beam count as soon as the scan command is agreed.
     if (!refused_ && client_.streaming() && client_.counters().connects != checked_connects_) {
       checked_connects_ = client_.counters().connects;
       const int beams = client_.session().scan_command().beams();
-      if (beams != cfg_.expected_beams) refuse(hal::laser::ScipClient::now(), beams);
+      if (beams != cfg_.expected_beams) refuse(now(), beams);
     }
     if (refused_) client_.close();
-    if (scan_in_poll_ || refused_ || ms == 0 || hal::laser::ScipClient::now() >= deadline) break;
+    if (scan_in_poll_ || refused_ || ms == 0 || now() >= deadline) break;
   }
-  const TimeNs now = hal::laser::ScipClient::now();
-  absorb_counters(now);
-  publish(now);
+  const TimeNs t = now();
+  absorb_counters(t);
+  publish(t);
 }
 
 void LaserDevice::publish(TimeNs now) {

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "allocation_counter.hpp"
 #include "carenav/rt/devices/depth_camera_device.hpp"
@@ -74,26 +75,50 @@ int main(int argc, char** argv) {
   int got = 0;
   std::uint64_t allocations = 0;
   int measured_polls = 0;
-  while (got < want && std::chrono::steady_clock::now() < deadline) {
+  std::uint64_t measured_frames = 0;
+  std::uint64_t pop_allocations = 0;
+  std::vector<std::string> lines;
+  lines.reserve(static_cast<std::size_t>(want) + 16);
+  // want == 0: run the whole time (a device that never opens).
+  while ((want == 0 || got < want) && std::chrono::steady_clock::now() < deadline) {
     // Count this thread's allocations once warm (after the first two samples).
+    const bool warm = got >= 2;
     carenav::testing::AllocationScope scope;
     dev.poll(50 * kNsPerMillisecond);
-    const bool warm = got >= 2;
-    while (queue.pop(out)) {
-      ++got;
-      double xmin = 1e9, xmax = -1e9;
+    const std::uint64_t in_poll = scope.count();
+    carenav::testing::AllocationScope pop_scope;
+    int popped = 0;
+    double xmin[4], xmax[4];
+    std::size_t n[4];
+    std::uint64_t ids[4], trunc[4];
+    std::uint32_t cams[4];
+    TimeNs stamps[4];
+    while (popped < 4 && queue.pop(out)) {
+      xmin[popped] = 1e9;
+      xmax[popped] = -1e9;
       for (const auto& p : out.points()) {
-        xmin = std::min(xmin, static_cast<double>(p.x()));
-        xmax = std::max(xmax, static_cast<double>(p.x()));
+        xmin[popped] = std::min(xmin[popped], static_cast<double>(p.x()));
+        xmax[popped] = std::max(xmax[popped], static_cast<double>(p.x()));
       }
-      std::printf("sample id=%llu cam=%u n=%zu truncated=%llu xmin_mm=%ld xmax_mm=%ld stamp=%lld\n",
-                  static_cast<unsigned long long>(out.frame_id), out.camera_index, out.size(),
-                  static_cast<unsigned long long>(out.truncated), std::lround(xmin * 1000.0),
-                  std::lround(xmax * 1000.0), static_cast<long long>(out.stamp));
+      n[popped] = out.size();
+      ids[popped] = out.frame_id;
+      trunc[popped] = out.truncated;
+      cams[popped] = out.camera_index;
+      stamps[popped] = out.stamp;
+      ++popped;
     }
+    const std::uint64_t in_pop = pop_scope.count();
     if (warm) {
-      allocations += scope.count();
+      allocations += in_poll;
+      pop_allocations += in_pop;
+      measured_frames += static_cast<std::uint64_t>(popped);
       ++measured_polls;
+    }
+    for (int i = 0; i < popped; ++i) {
+      ++got;
+      std::printf("sample id=%llu cam=%u n=%zu truncated=%llu xmin_mm=%ld xmax_mm=%ld stamp=%lld\n",
+                  static_cast<unsigned long long>(ids[i]), cams[i], n[i], static_cast<unsigned long long>(trunc[i]),
+                  std::lround(xmin[i] * 1000.0), std::lround(xmax[i] * 1000.0), static_cast<long long>(stamps[i]));
     }
   }
   print_library();
@@ -105,7 +130,9 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(s.health.frames), static_cast<unsigned long long>(s.health.drops),
               static_cast<unsigned long long>(s.health.errors), static_cast<unsigned long long>(s.queue_drops));
   std::printf("allocations=%llu\n", static_cast<unsigned long long>(allocations));
+  std::printf("pop_allocations=%llu\n", static_cast<unsigned long long>(pop_allocations));
   std::printf("measured_polls=%d\n", measured_polls);
+  std::printf("measured_frames=%llu\n", static_cast<unsigned long long>(measured_frames));
   std::printf("period_ns=%lld\n", static_cast<long long>(s.period));
   std::printf("doorbell=%u\n", bell.sequence());
   return 0;

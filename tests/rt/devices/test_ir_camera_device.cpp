@@ -80,7 +80,7 @@ TEST(IrCameraDevice, PairsFromAnImageSequenceReachTheQueue) {
   EXPECT_EQ(n, 4);
   ASSERT_TRUE(mailbox.fetch());
   EXPECT_EQ(mailbox.read().queue_drops, 2u);
-  EXPECT_EQ(mailbox.read().period, 2 * kFrame);
+  EXPECT_EQ(mailbox.read().period, from_seconds(2.0 / 60.0));
 }
 
 TEST(IrCameraDevice, EndOfSequenceGoesStaleAfterStalePeriods) {

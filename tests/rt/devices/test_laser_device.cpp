@@ -31,8 +31,8 @@ LaserSourceConfig scip_config(int port) {
 }
 
 struct Rig {
-  explicit Rig(const LaserSourceConfig& cfg)
-      : queue(LaserDevice::make_prototype(cfg)), device(cfg, queue, bell, mailbox) {}
+  explicit Rig(const LaserSourceConfig& cfg, TimeNs origin = 0)
+      : queue(LaserDevice::make_prototype(cfg)), device(cfg, queue, bell, mailbox, origin) {}
   /// Polls like the device thread until `done` or `seconds` pass.
   bool poll_until(const std::function<bool()>& done, int seconds = 30) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
@@ -60,7 +60,8 @@ struct Rig {
 TEST(LaserDevice, ScansArriveWithTheConfiguredBeamCount) {
   LaserEmulatorProcess emu;
   ASSERT_GT(emu.port(), 0) << "emulator did not start";
-  Rig rig(scip_config(emu.port()));
+  const TimeNs origin = hal::laser::ScipClient::now();  // the controller's t0
+  Rig rig(scip_config(emu.port()), origin);
   EXPECT_EQ(rig.device.state(), DeviceState::connecting);
   const std::uint32_t bell0 = rig.bell.sequence();
   std::size_t got = 0;
@@ -70,6 +71,12 @@ TEST(LaserDevice, ScansArriveWithTheConfiguredBeamCount) {
   })) << rig.device.health().last_error_text();
   EXPECT_NE(rig.bell.sequence(), bell0) << "the doorbell rang";
   EXPECT_EQ(rig.device.state(), DeviceState::streaming);
+  // Stamps and health times are in controller time (CLOCK_MONOTONIC − origin).
+  const TimeNs since = hal::laser::ScipClient::now() - origin;
+  EXPECT_GT(rig.last.stamp, 0);
+  EXPECT_LE(rig.last.stamp, since);
+  EXPECT_GT(rig.device.health().last_frame_time, 0);
+  EXPECT_LE(rig.device.health().last_frame_time, since);
   // The emulator's beams in range: noise-free ranges inside the limits.
   int valid = 0;
   for (std::size_t i = 0; i < rig.last.ranges.size(); ++i) valid += rig.last.valid(i);

@@ -38,7 +38,7 @@ TEST(SensorsConfig, ReadsEverySection) {
 sensors:
   laser:
     source: scip
-    expected_beams: 726
+    expected_beams: 682
     stale_periods: 4
     nominal_period_s: 0.1
     scip: {host: 192.168.0.10, port: 10941, start_step: 44, end_step: 725, cluster: 1, backoff_max_s: 2.0}
@@ -55,7 +55,7 @@ sensors:
 )",
                                                    "test.yaml");
   EXPECT_TRUE(c.laser.is_scip());
-  EXPECT_EQ(c.laser.expected_beams, 726);
+  EXPECT_EQ(c.laser.expected_beams, 682);  // URG-04LX: steps 44..725
   EXPECT_EQ(c.laser.stale_periods, 4);
   EXPECT_DOUBLE_EQ(c.laser.nominal_period_s, 0.1);
   EXPECT_EQ(c.laser.scip.host, "192.168.0.10");

@@ -33,10 +33,12 @@ class LaserDevice {
   static LaserScan make_prototype(const LaserSourceConfig& cfg);
 
   /// Validates cfg (ConfigError naming the key, e.g. "laser.expected_beams") and
-  /// preallocates; connects on the first poll(). `key_prefix` qualifies the keys
-  /// in messages. Not real-time safe.
+  /// preallocates; connects on the first poll(). Every time it reports (scan
+  /// stamps, health times, snapshots) is CLOCK_MONOTONIC − time_origin, so the
+  /// controller passes its t0 and gets controller time. `key_prefix` qualifies
+  /// the keys in messages. Not real-time safe.
   LaserDevice(const LaserSourceConfig& cfg, LaserScanQueue& scans, Doorbell& doorbell, DeviceHealthMailbox& health,
-              const char* key_prefix = "laser");
+              TimeNs time_origin = 0, const char* key_prefix = "laser");
   LaserDevice(const LaserDevice&) = delete;
   LaserDevice& operator=(const LaserDevice&) = delete;
 
@@ -46,8 +48,8 @@ class LaserDevice {
   /// Once refused (state error) it only sleeps max_wait and republishes.
   void poll(TimeNs max_wait);
 
-  /// Re-evaluates the state at host time `now` and publishes the snapshot
-  /// (poll() does this with CLOCK_MONOTONIC). Real-time safe.
+  /// Re-evaluates the state at `now` (CLOCK_MONOTONIC − time_origin) and
+  /// publishes the snapshot; poll() does this after every step. Real-time safe.
   void publish(TimeNs now);
 
   DeviceState state() const { return state_; }
@@ -65,14 +67,17 @@ class LaserDevice {
   void on_scan(const LaserScan& scan);
   void refuse(TimeNs now, int beams);
   void absorb_counters(TimeNs now);
+  TimeNs now() const { return hal::laser::ScipClient::now() - origin_; }
 
   LaserSourceConfig cfg_;
+  TimeNs origin_;
   const char* key_prefix_;
   hal::laser::ScipClient client_;
   LaserScanQueue& scans_;
   Doorbell& doorbell_;
   DeviceHealthMailbox& mailbox_;
   Sink sink_;
+  LaserScan scratch_;  ///< the scan restamped in controller time before the push
   hal::DeviceHealth health_;
   DeviceState state_ = DeviceState::connecting;
   bool refused_ = false;
