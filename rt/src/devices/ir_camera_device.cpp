@@ -74,13 +74,14 @@ void IrCameraDevice::publish(TimeNs now) {
   h.drops += qd;
   // Frames of the camera are single images; the rate of interest is pairs.
   state_ = classify_device(h, now, period_, cfg_.stale_periods, false);
-  DeviceHealthSnapshot& s = mailbox_.write_buffer();
+  DeviceHealthSnapshot s;
   s.health = h;
   s.state = state_;
   s.at = now;
   s.period = period_;
   s.queue_drops = qd;
-  mailbox_.publish();
+  mailbox_.write(s);
+  if (second_ != nullptr) second_->write(s);
   health_ = h;
 }
 

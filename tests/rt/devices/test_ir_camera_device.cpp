@@ -91,6 +91,8 @@ TEST(IrCameraDevice, EndOfSequenceGoesStaleAfterStalePeriods) {
   Mailbox<DeviceHealthSnapshot> mailbox;
   auto t = std::make_shared<TimeNs>(1'000'000'000);
   IrCameraDevice dev(cfg, queue, nullptr, mailbox, half_frame_clock(t));
+  Mailbox<DeviceHealthSnapshot> second;
+  dev.also_publish_to(second);
   for (int i = 0; i < 5; ++i) dev.poll(kNsPerMillisecond);
   ASSERT_EQ(queue.pushed(), 2u);
   ASSERT_EQ(dev.state(), DeviceState::streaming);
@@ -105,6 +107,11 @@ TEST(IrCameraDevice, EndOfSequenceGoesStaleAfterStalePeriods) {
   EXPECT_GT(*t - last, 5 * 2 * kFrame);
   EXPECT_LE(*t - last, 5 * 2 * kFrame + 2 * kFrame) << "detected within a poll or two of the limit";
   EXPECT_GT(dev.health().errors, 0u) << "the exhausted source is counted";
+  ASSERT_TRUE(mailbox.fetch());
+  ASSERT_TRUE(second.fetch());
+  EXPECT_EQ(mailbox.read().state, DeviceState::stale);
+  EXPECT_EQ(second.read().state, DeviceState::stale);
+  EXPECT_EQ(second.read().at, mailbox.read().at);
 }
 
 TEST(IrCameraDevice, MissingSourceIsReportedAndRetried) {

@@ -108,6 +108,8 @@ TEST(LaserDevice, KilledEmulatorGoesStaleAndARestartStreamsAgain) {
   ASSERT_GT(emu->port(), 0);
   const int port = emu->port();
   Rig rig(scip_config(port));
+  DeviceHealthMailbox planner_view;  // a second reader, as the planner would have
+  rig.device.also_publish_to(planner_view);
   ASSERT_TRUE(rig.poll_until([&] {
     rig.drain();
     return rig.device.health().frames >= 5;
@@ -125,6 +127,9 @@ TEST(LaserDevice, KilledEmulatorGoesStaleAndARestartStreamsAgain) {
   EXPECT_EQ(s.state, DeviceState::stale);
   EXPECT_FALSE(s.usable());
   EXPECT_GT(s.at - s.health.last_frame_time, 3 * s.period) << "not stale before stale_periods periods";
+  ASSERT_TRUE(planner_view.fetch());
+  EXPECT_EQ(planner_view.read().state, DeviceState::stale);
+  EXPECT_EQ(planner_view.read().health.frames, s.health.frames);
   // The rule at exact times: stale strictly after stale_periods periods.
   const TimeNs last = rig.device.health().last_frame_time;
   rig.device.publish(last + 3 * rig.device.period());

@@ -39,6 +39,11 @@ class DepthCameraDevice {
   /// Re-evaluates the state at `now` and publishes the snapshot. Real-time safe.
   void publish(TimeNs now);
 
+  /// A second reader of the snapshots (a Mailbox has one reader: e.g. the main
+  /// thread's report and the planner each get their own). Call before the device
+  /// thread starts. Not real-time safe.
+  void also_publish_to(Mailbox<DeviceHealthSnapshot>& second) { second_ = &second; }
+
   DeviceState state() const { return state_; }
   const hal::DeviceHealth& health() const { return health_; }
   const hal::camera::OpenNI2DepthCamera& camera() const { return camera_; }
@@ -56,6 +61,7 @@ class DepthCameraDevice {
   DepthPointsQueue& queue_;
   Doorbell* doorbell_;
   Mailbox<DeviceHealthSnapshot>& mailbox_;
+  Mailbox<DeviceHealthSnapshot>* second_ = nullptr;
   DepthFrame frame_;
   DepthPoints sample_;
   estimation::DepthPointsStats stats_;

@@ -36,6 +36,11 @@ class IrCameraDevice {
   /// Re-evaluates the state at `now` and publishes the snapshot. Real-time safe.
   void publish(TimeNs now);
 
+  /// A second reader of the snapshots (a Mailbox has one reader: e.g. the main
+  /// thread's report and the planner each get their own). Call before the device
+  /// thread starts. Not real-time safe.
+  void also_publish_to(Mailbox<DeviceHealthSnapshot>& second) { second_ = &second; }
+
   DeviceState state() const { return state_; }
   const hal::DeviceHealth& health() const { return health_; }
   const hal::camera::V4l2IrCamera& camera() const { return camera_; }
@@ -50,6 +55,7 @@ class IrCameraDevice {
   IrPairQueue& queue_;
   Doorbell* doorbell_;
   Mailbox<DeviceHealthSnapshot>& mailbox_;
+  Mailbox<DeviceHealthSnapshot>* second_ = nullptr;
   IrFramePair pair_;
   hal::DeviceHealth health_;
   DeviceState state_ = DeviceState::connecting;

@@ -52,6 +52,11 @@ class LaserDevice {
   /// publishes the snapshot; poll() does this after every step. Real-time safe.
   void publish(TimeNs now);
 
+  /// A second reader of the snapshots (a Mailbox has one reader: e.g. the main
+  /// thread's report and the planner each get their own). Call before the device
+  /// thread starts. Not real-time safe.
+  void also_publish_to(Mailbox<DeviceHealthSnapshot>& second) { second_ = &second; }
+
   DeviceState state() const { return state_; }
   const hal::DeviceHealth& health() const { return health_; }
   /// The scan period staleness is measured in: the device's once known, else nominal.
@@ -76,6 +81,7 @@ class LaserDevice {
   LaserScanQueue& scans_;
   Doorbell& doorbell_;
   DeviceHealthMailbox& mailbox_;
+  Mailbox<DeviceHealthSnapshot>* second_ = nullptr;
   Sink sink_;
   LaserScan scratch_;  ///< the scan restamped in controller time before the push
   hal::DeviceHealth health_;
