@@ -118,6 +118,12 @@ int main(int argc, char** argv) {
                 << controller->config().duration_s << " s" << std::endl;
     }
     result = controller->run(run);
+  } catch (const carenav::ConfigError& e) {
+    // A configuration the chosen mode cannot run (a real device in --fast): still
+    // before any wheel moved.
+    std::cerr << "carenav: configuration error\n" << e.what() << "\n";
+    service.stopping("configuration error");
+    return kExitUsage;
   } catch (const std::exception& e) {
     std::cerr << "carenav: runtime failure: " << e.what() << "\n";
     service.stopping(std::string("runtime failure: ") + e.what());

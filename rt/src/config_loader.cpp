@@ -7,6 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "devices/sensors_config_loader.hpp"
 #include "yaml_reader.hpp"
 
 namespace carenav::rt {
@@ -376,6 +377,7 @@ ControllerConfig load_controller_config(const std::filesystem::path& file) {
   read_planner(m.child("planner"), c.planner);
   read_runtime(m.child("runtime"), c.runtime);
   read_drives(m.child("drives"), c.drives);
+  read_sensors(m.child("sensors"), c.sensors);
   m.finish();
 
   propagate_shared(c);

@@ -10,6 +10,8 @@
 
 #include "carenav/hal/can/can_transport_factory.hpp"
 #include "carenav/hal/map/map_file.hpp"
+#include "carenav/rt/devices/depth_camera_device.hpp"
+#include "carenav/rt/devices/laser_device.hpp"
 #include "carenav/rt/stages/can_bus_stage.hpp"
 #include "carenav/rt/periodic_loop.hpp"
 #include "carenav/rt/stages/drive_stage.hpp"
@@ -37,6 +39,29 @@ void require_free(const OccupancyGrid& map, double x, double y, const std::strin
   }
 }
 
+LaserScan scan_prototype(const ControllerConfig& c, const hal::sim::SimWorld& world) {
+  return c.sensors.laser.is_scip() ? LaserDevice::make_prototype(c.sensors.laser) : world.make_scan_prototype();
+}
+
+DeviceReport report_of(const std::string& name, Mailbox<DeviceHealthSnapshot>& mb) {
+  DeviceReport d;
+  d.name = name;
+  mb.fetch();
+  if (mb.version() == 0) {
+    d.state = "not started";
+    return d;
+  }
+  const DeviceHealthSnapshot& s = mb.read();
+  d.state = to_string(s.state);
+  d.samples = s.health.frames;
+  d.rate_hz = s.health.rate_hz();
+  d.drops = s.health.drops;
+  d.errors = s.health.errors;
+  d.last_error = std::string(s.health.last_error_text());
+  d.counters = {{"queue_drops", s.queue_drops}};
+  return d;
+}
+
 TimeNs gcd_period(std::initializer_list<TimeNs> periods) {
   TimeNs g = 0;
   for (TimeNs p : periods) g = std::gcd(g, p);
@@ -53,7 +78,12 @@ struct Controller::Parts {
         world(map, c.world, c.start, c.seed),
         pipeline(c.estimation),
         planner(map, c.planner),
-        wiring(world.make_scan_prototype(), pipeline.make_snapshot_prototype()) {}
+        wiring(scan_prototype(c, world), pipeline.make_snapshot_prototype()) {
+    for (const auto& dc : c.sensors.depth_cameras) {
+      wiring.depth_points.push_back(std::make_unique<SpscQueue<DepthPoints, 4>>(DepthCameraDevice::make_prototype(dc)));
+      wiring.depth_health.push_back(std::make_unique<Mailbox<DeviceHealthSnapshot>>());
+    }
+  }
 
   OccupancyGrid map;
   hal::sim::SimWorld world;
@@ -70,6 +100,9 @@ struct Controller::Parts {
   std::unique_ptr<hal::can::CanTransport> can_transport;
   std::unique_ptr<hal::can::Cia402Client> can_client;
   std::unique_ptr<CanBusStage> can;
+  // Real sensors (real time only), built when the run starts.
+  std::unique_ptr<LaserDevice> laser;
+  std::vector<std::unique_ptr<DepthCameraDevice>> depth;
   VirtualClock virtual_clock;
   LoopStats planner_loop{};
   LatencyHistogram planner_wakeup;
@@ -92,6 +125,7 @@ Controller::Controller(const ControllerConfig& cfg) : cfg_(cfg) {
   dev.laser_period = hz_to_period(cfg_.world.laser.rate_hz);
   dev.wheel_period = hz_to_period(rtc.wheel_state_rate_hz);
   dev.fix_period = hz_to_period(cfg_.world.localisation.rate_hz);
+  dev.emit_laser = !cfg_.sensors.laser.is_scip();
   p.device_period = gcd_period({dev.laser_period, dev.wheel_period, dev.fix_period, hz_to_period(rtc.physics_rate_hz)});
   const auto& dr = cfg_.drives;
   if (dr.backend == "can") {
@@ -109,14 +143,16 @@ Controller::Controller(const ControllerConfig& cfg) : cfg_(cfg) {
     p.can = std::make_unique<CanBusStage>(p.wiring, *p.can_client, *p.can_transport);
   }
   p.devices = std::make_unique<SimDevicesStage>(p.world, p.wiring, dev, p.emulated.get());
-  p.estimation = std::make_unique<EstimationStage>(p.pipeline, p.wiring, p.world.make_scan_prototype(),
+  p.estimation = std::make_unique<EstimationStage>(p.pipeline, p.wiring, scan_prototype(cfg_, p.world),
                                                    hz_to_period(rtc.snapshot_rate_hz));
 
   PlannerStageConfig pc;
   pc.goals = cfg_.goals;
   pc.patrol = cfg_.patrol;
   pc.period = hz_to_period(rtc.planner_rate_hz);
-  pc.stale_laser_after = static_cast<TimeNs>(rtc.stale_laser_periods * static_cast<double>(dev.laser_period));
+  const TimeNs laser_period =
+      cfg_.sensors.laser.is_scip() ? from_seconds(cfg_.sensors.laser.nominal_period_s) : dev.laser_period;
+  pc.stale_laser_after = static_cast<TimeNs>(rtc.stale_laser_periods * static_cast<double>(laser_period));
   // Every goal must be reachable from where the robot will be when it is set: the
   // start, the previous goal, and for a patrol the last goal back to the first.
   // Checked now, with one wavefront per goal, so that the run cannot fail later.
@@ -237,6 +273,25 @@ void Controller::run_threads(const RunOptions& options) {
       p.wiring.estimation_bell.wait(seen, 50 * kNsPerMillisecond);
     }
   });
+  // Real sensors: one thread each, polling with a bounded wait so stop is prompt.
+  std::vector<std::thread> device_threads;
+  if (cfg_.sensors.laser.is_scip()) {
+    p.laser = std::make_unique<LaserDevice>(cfg_.sensors.laser, p.wiring.scans, p.wiring.estimation_bell,
+                                            p.wiring.laser_health, t0);
+    device_threads.emplace_back([&] {
+      reporter.report(apply_thread_settings(rtc.sim_thread));
+      while (!stop.load(std::memory_order_acquire)) p.laser->poll(50 * kNsPerMillisecond);
+    });
+  }
+  for (std::size_t i = 0; i < cfg_.sensors.depth_cameras.size(); ++i) {
+    p.depth.push_back(std::make_unique<DepthCameraDevice>(cfg_.sensors.depth_cameras[i], *p.wiring.depth_points[i],
+                                                          &p.wiring.estimation_bell, *p.wiring.depth_health[i],
+                                                          [&clock, t0] { return clock.now() - t0; }));
+    DepthCameraDevice* d = p.depth.back().get();
+    device_threads.emplace_back([&, d] {
+      while (!stop.load(std::memory_order_acquire)) d->poll(50 * kNsPerMillisecond);
+    });
+  }
   std::thread sim = periodic(rtc.sim_thread, p.device_period, *p.devices, false);
   std::thread planner = periodic(rtc.planner_thread, hz_to_period(rtc.planner_rate_hz), *p.planning, true);
   std::thread drive = periodic(rtc.drive_thread, hz_to_period(rtc.drive_rate_hz), *p.drive, false, p.can.get());
@@ -302,6 +357,7 @@ void Controller::run_threads(const RunOptions& options) {
   stop.store(true, std::memory_order_release);
   p.wiring.estimation_bell.ring();
   sim.join();
+  for (auto& t : device_threads) t.join();
   planner.join();
   drive.join();
   estimation.join();
@@ -312,6 +368,19 @@ void Controller::run_threads(const RunOptions& options) {
 }
 
 RunResult Controller::run(const RunOptions& options) {
+  if (!options.realtime) {
+    // Real devices and external buses run on their own clocks: the deterministic
+    // scheduler cannot drive them.
+    if (cfg_.drives.external_bus()) {
+      throw ConfigError("drives.bus = " + cfg_.drives.bus + ": an external CAN bus runs in real time; start with --realtime");
+    }
+    if (cfg_.sensors.laser.is_scip()) {
+      throw ConfigError("sensors.laser.source = scip: a real laser runs in real time; start with --realtime");
+    }
+    if (!cfg_.sensors.depth_cameras.empty()) {
+      throw ConfigError("sensors.depth_cameras: real cameras run in real time; start with --realtime");
+    }
+  }
   const auto w0 = std::chrono::steady_clock::now();
   if (options.realtime) run_threads(options);
   else run_deterministic(options);
@@ -390,6 +459,15 @@ RunResult Controller::collect(const RunOptions& options, double wall_s) {
                     {"tpdos", st.tpdos},               {"late_syncs", st.late_syncs}, {"malformed", st.malformed},
                     {"wheel_states", cc.wheel_states}};
     r.devices.push_back(std::move(bus));
+  }
+  if (cfg_.sensors.laser.is_scip()) {
+    r.devices.push_back(report_of("laser (SCIP " + cfg_.sensors.laser.scip.host + ":" +
+                                      std::to_string(cfg_.sensors.laser.scip.port) + ")",
+                                  p.wiring.laser_health));
+  }
+  for (std::size_t i = 0; i < p.wiring.depth_health.size(); ++i) {
+    r.devices.push_back(report_of("depth camera " + std::to_string(i) + " (" + cfg_.sensors.depth_cameras[i].camera.uri + ")",
+                                  *p.wiring.depth_health[i]));
   }
   if (p.wiring.safety.latched()) {
     r.safe_reason = to_string(p.wiring.safety.reason());

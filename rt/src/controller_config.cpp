@@ -77,6 +77,11 @@ void ControllerConfig::validate(Validator& v) const {
   v.nested("planner", planner);
   v.nested("runtime", runtime);
   v.nested("drives", drives);
+  v.nested("sensors", sensors);
+  if (sensors.laser.is_scip()) {
+    v.check(estimation.costmap.max_beams >= sensors.laser.expected_beams, "sensors.laser.expected_beams",
+            sensors.laser.expected_beams, "must be <= estimation.costmap.max_beams");
+  }
   if (drives.backend == "can") {
     v.check(drives.can.sync_rate <= runtime.drive_rate_hz, "drives.sync_rate", drives.can.sync_rate,
             "must be <= runtime.drive_rate_hz (the CAN thread emits at most one SYNC per cycle)");

@@ -6,5 +6,6 @@ target_include_directories(test_hil PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_hil PRIVATE
   CARENAV_BIN="$<TARGET_FILE:carenav>"
   CANBUS_BIN="$<TARGET_FILE:carenav-canbus>"
-  DRIVE_EMULATOR_BIN="$<TARGET_FILE:carenav-drive-emulator>")
-add_dependencies(test_hil carenav carenav-canbus carenav-drive-emulator)
+  DRIVE_EMULATOR_BIN="$<TARGET_FILE:carenav-drive-emulator>"
+  LASER_EMULATOR_BIN="$<TARGET_FILE:carenav-laser-emulator>")
+add_dependencies(test_hil carenav carenav-canbus carenav-drive-emulator carenav-laser-emulator)

@@ -242,5 +242,41 @@ TEST_F(Hil, BusOffLatchesTheSafeState) {
   EXPECT_EQ(s["safe_state"]["reason"], "bus_off") << s.dump(2);
 }
 
+// The laser over SCIP 2.0 from carenav-laser-emulator (a separate process on
+// loopback) instead of the simulator's: scans flow into estimation; when the
+// emulator dies the device turns stale and the planner commands zero velocity.
+TEST_F(Hil, ScipLaserFeedsEstimationAndAStoppedLaserIsDetected) {
+  ChildProcess laser(LASER_EMULATOR_BIN,
+                     {"--port", "0", "--map", std::string(CARENAV_SOURCE_DIR) + "/config/maps/ward.yaml", "--pose",
+                      "2.2,10.0,0.0"},
+                     dir_ / "laser.out");
+  ASSERT_TRUE(laser.wait_for_output("listening on port", 10.0)) << laser.output();
+  std::smatch m;
+  const std::string out = laser.output();
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("listening on port ([0-9]+)")));
+  std::string yaml = slurp(fs::path(CARENAV_SOURCE_DIR) / "config/sim.yaml");
+  yaml = std::regex_replace(yaml, std::regex("\nmap: maps/"), "\nmap: " + std::string(CARENAV_SOURCE_DIR) + "/config/maps/");
+  yaml = std::regex_replace(yaml, std::regex("priority: [0-9]+"), "priority: 0");
+  yaml = std::regex_replace(yaml, std::regex("duration_s: [0-9]+"), "duration_s: 6");
+  yaml += "\nsensors:\n  laser: {source: scip, expected_beams: 1081, scip: {host: 127.0.0.1, port: " + m[1].str() + "}}\n";
+  const fs::path cfg = dir_ / "scip.yaml";
+  std::ofstream(cfg) << yaml;
+  start_controller(cfg);
+  ASSERT_TRUE(controller_->wait_for_output("t=2.", 30.0)) << controller_->output();
+  laser.signal(SIGKILL);
+  ASSERT_EQ(laser.wait(5.0), 128 + SIGKILL);
+  EXPECT_EQ(controller_->wait(30.0), 1) << controller_->output();  // timeout: the robot never reached the goal
+  const auto s = read_summary();
+  const nlohmann::json* dev = nullptr;
+  for (const auto& d : s["devices"]) {
+    if (d["name"].get<std::string>().rfind("laser (SCIP", 0) == 0) dev = &d;
+  }
+  ASSERT_NE(dev, nullptr) << s.dump(2);
+  EXPECT_EQ((*dev)["state"], "stale") << s.dump(2);
+  EXPECT_GT((*dev)["samples"].get<int>(), 40) << s.dump(2);  // > 1 s of scans at 40 Hz before the kill
+  EXPECT_GT(s["planner"]["stale_sensing_cycles"].get<int>(), 10) << s.dump(2);  // zero velocity after the kill
+  EXPECT_EQ(s["rejected_inputs"]["scans"], 0) << s.dump(2);
+}
+
 }  // namespace
 }  // namespace carenav::testing

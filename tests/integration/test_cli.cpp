@@ -84,6 +84,23 @@ TEST(CliProcess, ConfigurationErrorExitsTwoBeforeStarting) {
   EXPECT_EQ(r.output.find("planner:"), std::string::npos) << r.output;
 }
 
+TEST(CliProcess, RealDevicesInFastModeAreAConfigurationError) {
+  testing::TempDir dir("clidev");
+  hal::save_map_server(testing::walled_box(10.0, 3.0), dir.path() / "map.yaml");
+  const std::string base = "map: map.yaml\nstart: {x: 1, y: 1.5}\ngoals: [{x: 8, y: 1.5}]\n";
+  const auto laser = testing::write_text(dir.path() / "laser.yaml",
+                                         base + "sensors: {laser: {source: scip, scip: {port: 1}}}\n");
+  auto r = run("--config " + laser.string() + " --fast");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("sensors.laser.source = scip: a real laser runs in real time; start with --realtime"),
+            std::string::npos)
+      << r.output;
+  const auto bus = testing::write_text(dir.path() / "bus.yaml", base + "drives: {bus: \"virtual:/nonexistent.sock\"}\n");
+  r = run("--config " + bus.string() + " --fast");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("drives.bus = virtual:/nonexistent.sock"), std::string::npos) << r.output;
+}
+
 TEST(CliProcess, ShortFastRunWritesSummaryAndPicture) {
   testing::TempDir dir("clirun");
   const auto json = dir.path() / "out" / "summary.json";

@@ -16,6 +16,15 @@ void EstimationStage::tick(TimeNs /*now*/) {
     ++stats_.fixes;
     if (!pipeline_.on_fix(fix_)) ++stats_.rejected_fixes;
   }
+  // Depth points mark the costmap before the scans of this tick are folded; they
+  // reach the planner with the next snapshot.
+  for (auto& q : wiring_.depth_points) {
+    while (q->pop_with([&](const DepthPoints& d) {
+      ++stats_.depth_frames;
+      pipeline_.on_depth_points(d.points(), d.stamp);
+    })) {
+    }
+  }
   bool folded = false;
   TimeNs newest = 0;
   while (wiring_.scans.pop(scan_)) {

@@ -50,7 +50,7 @@ void SimDevicesStage::tick(TimeNs now) {
     next_fix_ += cfg_.fix_period * (1 + (now - next_fix_) / cfg_.fix_period);
     pushed = true;
   }
-  if (now >= next_laser_) {
+  if (cfg_.emit_laser && now >= next_laser_) {
     world_.scan(scan_);
     ++scans_;
     wiring_.scans.push(scan_);

@@ -11,6 +11,7 @@
 #include "carenav/estimation/estimation_pipeline.hpp"
 #include "carenav/hal/sim/sim_world.hpp"
 #include "carenav/planning/dwa.hpp"
+#include "carenav/rt/devices/sensors_config.hpp"
 #include "carenav/rt/drives_config.hpp"
 #include "carenav/rt/thread_settings.hpp"
 
@@ -68,6 +69,7 @@ struct ControllerConfig {
   planning::PlannerConfig planner;
   RuntimeConfig runtime;
   DrivesConfig drives;
+  SensorsConfig sensors;  ///< real sensors (real time only); the simulator's otherwise
 
   /// Checks every field and the cross-field rules (wheel speeds vs. velocity limits, …).
   void validate(Validator& v) const;

@@ -2,11 +2,16 @@
 // The queues and mailboxes that connect the stages (DESIGN §1). Capacities are
 // compile-time; element buffers are sized from the configuration through the
 // prototypes given at construction, so no push or publish allocates.
+#include <memory>
+#include <vector>
+
+#include "carenav/core/depth_points_sample.hpp"
 #include "carenav/core/diff_drive.hpp"
 #include "carenav/core/samples.hpp"
 #include "carenav/estimation/world_snapshot.hpp"
 #include "carenav/rt/doorbell.hpp"
 #include "carenav/rt/mailbox.hpp"
+#include "carenav/rt/devices/device_health_snapshot.hpp"
 #include "carenav/rt/safety_latch.hpp"
 #include "carenav/rt/spsc_queue.hpp"
 
@@ -31,8 +36,17 @@ struct Wiring {
   Mailbox<WheelCommand> wheel_command;         ///< actuation → drives (CAN or the simulated wheels)
   Mailbox<WheelCommand> wheel_feedback;        ///< drives' measured wheel speeds → the simulated body (CAN mode)
   SafetyLatch safety;                          ///< latched safe state, set by any stage
+  /// Depth cameras → estimation, one queue per camera (one producer each); slots
+  /// sized from each camera's prototype when the controller is built.
+  std::vector<std::unique_ptr<SpscQueue<DepthPoints, 4>>> depth_points;
+  Mailbox<DeviceHealthSnapshot> laser_health;  ///< real laser → main thread (reports)
+  std::vector<std::unique_ptr<Mailbox<DeviceHealthSnapshot>>> depth_health;  ///< per camera → main thread
 
-  std::uint64_t total_drops() const { return scans.drops() + wheel_states.drops() + fixes.drops(); }
+  std::uint64_t total_drops() const {
+    std::uint64_t d = scans.drops() + wheel_states.drops() + fixes.drops();
+    for (const auto& q : depth_points) d += q->drops();
+    return d;
+  }
 };
 
 }  // namespace carenav::rt

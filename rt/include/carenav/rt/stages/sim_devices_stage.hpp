@@ -25,6 +25,7 @@ struct SimDevicesConfig {
   /// Where the simulated wheels take their speed from.
   enum class WheelSource { kCommand, kEmulatedDrives, kDriveFeedback };
   WheelSource wheels = WheelSource::kCommand;
+  bool emit_laser = true;  ///< false when a real laser (SCIP) feeds the scan queue
 };
 
 /// What the simulator recorded for the report (ground truth, not used by the controller).
