@@ -7,6 +7,7 @@ endif()
 carenav_test(test_service_notifier SOURCES test_service_notifier.cpp LIBS carenav::rt LABELS service)
 
 carenav_test(test_service_process SOURCES test_service_process.cpp LIBS carenav::rt LABELS service)
+target_include_directories(test_service_process PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_service_process PRIVATE CARENAV_BIN="$<TARGET_FILE:carenav>")
 add_dependencies(test_service_process carenav)
 

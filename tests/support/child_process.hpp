@@ -20,9 +20,12 @@ namespace carenav::testing {
 class ChildProcess {
  public:
   /// Starts `program` with `args`; `env` entries (NAME=VALUE) are added to this
-  /// process's environment minus the names listed in `unset_prefixes`.
+  /// process's environment minus the entries starting with one of `unset_prefixes`.
+  /// A non-empty `child_pid_var` adds `child_pid_var=<the child's own PID>` (as
+  /// systemd sets WATCHDOG_PID): only the child knows it, so it is written after fork().
   ChildProcess(const std::string& program, const std::vector<std::string>& args, const std::filesystem::path& output,
-               const std::vector<std::string>& env = {}, const std::vector<std::string>& unset_prefixes = {})
+               const std::vector<std::string>& env = {}, const std::vector<std::string>& unset_prefixes = {},
+               const std::string& child_pid_var = {})
       : output_(output) {
     std::vector<std::string> argv_s{program};
     argv_s.insert(argv_s.end(), args.begin(), args.end());
@@ -37,13 +40,18 @@ class ChildProcess {
       if (!drop) env_s.push_back(kv);
     }
     env_s.insert(env_s.end(), env.begin(), env.end());
+    // Room for the digits; the child fills them in.
+    if (!child_pid_var.empty()) env_s.push_back(child_pid_var + "=" + std::string(24, '\0'));
     std::vector<char*> envp;
     for (auto& e : env_s) envp.push_back(e.data());
     envp.push_back(nullptr);
+    char* pid_slot = child_pid_var.empty() ? nullptr : envp[envp.size() - 2] + child_pid_var.size() + 1;
 
     const int out = ::open(output.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     pid_ = ::fork();
     if (pid_ == 0) {
+      // Only async-signal-safe work between fork() and execve().
+      if (pid_slot != nullptr) write_decimal(pid_slot, ::getpid());
       ::setpgid(0, 0);  // its own group: a test's kill never reaches ctest
       ::dup2(out, 1);
       ::dup2(out, 2);
@@ -110,6 +118,15 @@ class ChildProcess {
   }
 
  private:
+  // `p` as decimal digits and a terminating NUL into `out` (room for 24): no allocation.
+  static void write_decimal(char* out, pid_t p) {
+    char digits[24];
+    int n = 0;
+    for (; p > 0; p /= 10) digits[n++] = static_cast<char>('0' + p % 10);
+    for (int i = 0; i < n; ++i) out[i] = digits[n - 1 - i];
+    out[n] = '\0';
+  }
+
   std::filesystem::path output_;
   pid_t pid_ = -1;
   bool reaped_ = false;

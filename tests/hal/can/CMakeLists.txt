@@ -4,6 +4,7 @@ carenav_test(test_can_transport
   LIBS carenav::hal LABELS hal)
 carenav_test(test_virtual_bus_threaded SOURCES test_virtual_bus_threaded.cpp LIBS carenav::hal LABELS hal)
 carenav_test(test_can_tools SOURCES test_can_tools.cpp LIBS carenav::hal LABELS hal)
+target_include_directories(test_can_tools PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_can_tools PRIVATE
   CARENAV_CANBUS_EXE="$<TARGET_FILE:carenav-canbus>"
   CARENAV_CANDUMP_EXE="$<TARGET_FILE:carenav-candump>")
@@ -23,6 +24,7 @@ carenav_test(test_cia402_allocation SOURCES test_cia402_allocation.cpp
   LIBS carenav::hal carenav_test_alloc_hook LABELS hal)
 # The executable as a process on carenav-canbus's virtual bus.
 carenav_test(test_drive_emulator_app SOURCES test_drive_emulator_app.cpp LIBS carenav::hal LABELS hal)
+target_include_directories(test_drive_emulator_app PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_drive_emulator_app PRIVATE
   CARENAV_CANBUS_EXE="$<TARGET_FILE:carenav-canbus>"
   CARENAV_DRIVE_EMULATOR_EXE="$<TARGET_FILE:carenav-drive-emulator>")

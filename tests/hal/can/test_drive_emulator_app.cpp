@@ -2,21 +2,19 @@
 // an in-process Cia402Client through open_can_transport: bring-up, velocity,
 // faults over the control socket, status, SIGTERM. Wall-clock based, so every
 // wait is generous; the assertions are on outcomes, not on timing.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <ctime>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <thread>
@@ -24,75 +22,18 @@
 
 #include "carenav/hal/can/can_transport_factory.hpp"
 #include "carenav/hal/can/cia402_client.hpp"
-
-extern char** environ;
+#include "child_process.hpp"
 
 namespace carenav::hal::can {
 namespace {
+
+using carenav::testing::ChildProcess;
 
 TimeNs monotonic() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<TimeNs>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
 }
-
-/// A child process with stdout+stderr in a pipe; killed when still running at the end.
-class Process {
- public:
-  explicit Process(std::vector<std::string> args) {
-    int fds[2];
-    if (::pipe2(fds, O_CLOEXEC) != 0) return;
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
-    posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-    ::close(fds[1]);
-    fd_ = fds[0];
-  }
-  ~Process() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-    if (fd_ >= 0) ::close(fd_);
-  }
-  bool started() const { return pid_ > 0; }
-  void signal(int sig) const { ::kill(pid_, sig); }
-  int wait(double timeout_s) {
-    for (double t = 0; t < timeout_s; t += 0.01) {
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return -1;
-  }
-  bool read_until(const std::string& needle, double timeout_s) {
-    for (double t = 0; t < timeout_s && out_.find(needle) == std::string::npos; t += 0.05) {
-      pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, 50) == 1) {
-        char buf[4096];
-        const ssize_t n = ::read(fd_, buf, sizeof buf);
-        if (n <= 0) break;
-        out_.append(buf, static_cast<std::size_t>(n));
-      }
-    }
-    return out_.find(needle) != std::string::npos;
-  }
-  const std::string& output() const { return out_; }
-
- private:
-  pid_t pid_ = -1;
-  int fd_ = -1;
-  std::string out_;
-};
 
 /// Sends one control datagram from a bound client socket and waits for the reply.
 std::string control(const std::string& server, const std::string& client_path, const std::string& line) {
@@ -128,8 +69,8 @@ class DriveEmulatorApp : public ::testing::Test {
     dir_ = d;
   }
   void TearDown() override {
-    for (const char* f : {"/bus.sock", "/ctl.sock", "/me.sock"}) ::unlink((dir_ + f).c_str());
-    ::rmdir(dir_.c_str());
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);  // sockets left behind and the output files
   }
   std::string dir_;
 };
@@ -155,13 +96,15 @@ bool pump(Cia402Client& client, CanTransport& bus, FrameSink& sink, Pred pred, d
 
 TEST_F(DriveEmulatorApp, BringUpVelocityFaultStatusAndSigterm) {
   const std::string bus_path = dir_ + "/bus.sock", ctl = dir_ + "/ctl.sock";
-  Process hub({CARENAV_CANBUS_EXE, "--socket", bus_path});
+  ChildProcess hub(CARENAV_CANBUS_EXE, {"--socket", bus_path}, dir_ + "/hub.out");
   ASSERT_TRUE(hub.started());
-  ASSERT_TRUE(hub.read_until("serving", 20.0)) << hub.output();
-  Process emu({CARENAV_DRIVE_EMULATOR_EXE, "--bus", "virtual:" + bus_path, "--nodes", "1,2", "--control", ctl,
-               "--time-constant", "0.05", "--fault", "delay:0@0.5"});
+  ASSERT_TRUE(hub.wait_for_output("serving", 20.0)) << hub.output();
+  ChildProcess emu(CARENAV_DRIVE_EMULATOR_EXE,
+                   {"--bus", "virtual:" + bus_path, "--nodes", "1,2", "--control", ctl, "--time-constant", "0.05",
+                    "--fault", "delay:0@0.5"},
+                   dir_ + "/emu.out");
   ASSERT_TRUE(emu.started());
-  ASSERT_TRUE(emu.read_until("drive emulator ready", 20.0)) << emu.output();
+  ASSERT_TRUE(emu.wait_for_output("drive emulator ready", 20.0)) << emu.output();
 
   std::string error;
   std::unique_ptr<CanTransport> bus = open_can_transport("virtual:" + bus_path, error);
@@ -204,7 +147,7 @@ TEST_F(DriveEmulatorApp, BringUpVelocityFaultStatusAndSigterm) {
   EXPECT_EQ(client.safe_reason(), SafeReason::kEmcy);
   EXPECT_NE(std::string(client.safe_reason_text()).find("0x2310"), std::string::npos) << client.safe_reason_text();
 
-  EXPECT_TRUE(emu.read_until("scheduled delay 0: ok delay 0", 5.0)) << emu.output();
+  EXPECT_TRUE(emu.wait_for_output("scheduled delay 0: ok delay 0", 5.0)) << emu.output();
   emu.signal(SIGTERM);
   EXPECT_EQ(emu.wait(20.0), 0) << emu.output();
   struct stat st{};
@@ -214,15 +157,15 @@ TEST_F(DriveEmulatorApp, BringUpVelocityFaultStatusAndSigterm) {
 }
 
 TEST_F(DriveEmulatorApp, RejectsBadOptions) {
-  Process a({CARENAV_DRIVE_EMULATOR_EXE, "--nodes", "1,2"});
+  ChildProcess a(CARENAV_DRIVE_EMULATOR_EXE, {"--nodes", "1,2"}, dir_ + "/a.out");
   EXPECT_EQ(a.wait(20.0), 2);
-  Process b({CARENAV_DRIVE_EMULATOR_EXE, "--bus", "virtual:/nonexistent/x.sock", "--nodes", "0"});
-  EXPECT_TRUE(b.read_until("bad value for --nodes", 20.0)) << b.output();
+  ChildProcess b(CARENAV_DRIVE_EMULATOR_EXE, {"--bus", "virtual:/nonexistent/x.sock", "--nodes", "0"}, dir_ + "/b.out");
+  EXPECT_TRUE(b.wait_for_output("bad value for --nodes", 20.0)) << b.output();
   EXPECT_EQ(b.wait(20.0), 2);
-  Process c({CARENAV_DRIVE_EMULATOR_EXE, "--bus", "virtual:" + dir_ + "/none.sock"});
+  ChildProcess c(CARENAV_DRIVE_EMULATOR_EXE, {"--bus", "virtual:" + dir_ + "/none.sock"}, dir_ + "/c.out");
   EXPECT_EQ(c.wait(20.0), 1);
-  Process d({CARENAV_DRIVE_EMULATOR_EXE, "--bus", "virtual:x", "--time-constant", "-1"});
-  EXPECT_TRUE(d.read_until("motor_time_constant = -1", 20.0)) << d.output();
+  ChildProcess d(CARENAV_DRIVE_EMULATOR_EXE, {"--bus", "virtual:x", "--time-constant", "-1"}, dir_ + "/d.out");
+  EXPECT_TRUE(d.wait_for_output("motor_time_constant = -1", 20.0)) << d.output();
   EXPECT_EQ(d.wait(20.0), 2);
 }
 

@@ -14,6 +14,7 @@ carenav_test(test_hal_laser_emulator
   SOURCES test_scip_emulator.cpp
   LIBS carenav::hal
   LABELS hal)
+target_include_directories(test_hal_laser_emulator PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_hal_laser_emulator PRIVATE
   CARENAV_LASER_EMULATOR="$<TARGET_FILE:carenav-laser-emulator>")
 add_dependencies(test_hal_laser_emulator carenav-laser-emulator)

@@ -2,81 +2,79 @@
 // loopback (port 0: the emulator prints the port it got). Waits are bounded by
 // generous deadlines; assertions are on counters and data, not on timing.
 #include <gtest/gtest.h>
-#include <poll.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
 #include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "carenav/core/random.hpp"
 #include "carenav/hal/laser/scip_client.hpp"
 #include "carenav/hal/map/map_file.hpp"
 #include "carenav/hal/sim/laser_model.hpp"
-
-extern char** environ;
+#include "child_process.hpp"
 
 namespace carenav::hal::laser {
 namespace {
 
 namespace fs = std::filesystem;
+using carenav::testing::ChildProcess;
 
+/// carenav-laser-emulator on an ephemeral port, its stdout+stderr in a temporary
+/// file; stopped with SIGTERM at the end (SIGKILL if it does not exit).
 class Emulator {
  public:
-  explicit Emulator(const std::vector<std::string>& args) {
-    std::vector<std::string> argv_s = {CARENAV_LASER_EMULATOR, "--port", "0"};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : argv_s) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    int fds[2];
-    if (pipe(fds) != 0) return;
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
-    posix_spawn_file_actions_addclose(&fa, fds[0]);
-    posix_spawn_file_actions_addclose(&fa, fds[1]);
-    if (posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&fa);
-    close(fds[1]);
-    // Read "listening on port N" (up to 30 s: the simulator precomputes its map field).
-    std::string text;
+  explicit Emulator(const std::vector<std::string>& args)
+      : output_(output_file()), process_(CARENAV_LASER_EMULATOR, with_port(args), output_) {
+    // "listening on port N" (up to 30 s: the simulator precomputes its map field).
+    const std::string key = "listening on port ";
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (pid_ > 0 && text.find('\n') == std::string::npos && std::chrono::steady_clock::now() < deadline) {
-      pollfd p{fds[0], POLLIN, 0};
-      if (::poll(&p, 1, 200) <= 0) continue;
-      char buf[128];
-      const ssize_t n = read(fds[0], buf, sizeof buf);
-      if (n <= 0) break;
-      text.append(buf, static_cast<std::size_t>(n));
+    while (process_.started() && std::chrono::steady_clock::now() < deadline) {
+      const std::string text = process_.output();
+      const auto at = text.find(key);
+      if (at != std::string::npos && text.find('\n', at) != std::string::npos) {
+        if (std::sscanf(text.c_str() + at, "listening on port %d", &port_) != 1) port_ = 0;
+        break;
+      }
+      if (!process_.running()) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
-    close(fds[0]);
-    if (std::sscanf(text.c_str(), "listening on port %d", &port_) != 1) port_ = 0;
   }
   ~Emulator() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      int status = 0;
-      waitpid(pid_, &status, 0);
-    }
+    process_.signal(SIGTERM);
+    process_.wait(30.0);
+    std::error_code ec;
+    fs::remove(output_, ec);  // a process still running keeps writing to the unlinked file until killed
   }
   Emulator(const Emulator&) = delete;
   Emulator& operator=(const Emulator&) = delete;
   int port() const { return port_; }
 
  private:
-  pid_t pid_ = -1;
+  static fs::path output_file() {
+    static int count = 0;
+    return fs::temp_directory_path() /
+           ("carenav-laser-emu-" + std::to_string(::getpid()) + "-" + std::to_string(count++) + ".out");
+  }
+  static std::vector<std::string> with_port(const std::vector<std::string>& args) {
+    std::vector<std::string> all = {"--port", "0"};
+    all.insert(all.end(), args.begin(), args.end());
+    return all;
+  }
+
+  fs::path output_;
+  ChildProcess process_;
   int port_ = 0;
 };
 
