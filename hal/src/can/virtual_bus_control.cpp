@@ -12,34 +12,23 @@
 #include <sstream>
 
 #include "carenav/core/validation.hpp"
+#include "unix_socket_util.hpp"
 
 namespace carenav::hal::can {
-namespace {
-
-TimeNs monotonic_now() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
-}
-
-}  // namespace
+using detail::errno_text;
+using detail::monotonic_now;
 
 VirtualBusControl::VirtualBusControl(const std::string& socket_path, TimeNs timeout)
     : path_(socket_path), timeout_(timeout) {
-  sockaddr_un addr{};
-  addr.sun_family = AF_UNIX;
-  if (socket_path.empty() || socket_path.size() >= sizeof addr.sun_path) {
-    throw ConfigError("virtual CAN bus '" + socket_path + "': bad socket path length");
-  }
-  std::memcpy(addr.sun_path, socket_path.c_str(), socket_path.size() + 1);
+  const std::string what = "virtual CAN bus '" + socket_path + "'";
+  const sockaddr_un addr = detail::unix_address(socket_path, what);
   fd_ = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
-  if (fd_ < 0) throw ConfigError("virtual CAN bus '" + socket_path + "': socket: " + std::strerror(errno));
+  if (fd_ < 0) throw ConfigError(what + ": socket: " + errno_text(errno));
   if (::connect(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
     const int err = errno;
     ::close(fd_);
     fd_ = -1;
-    throw ConfigError("virtual CAN bus '" + socket_path + "': connect: " + std::strerror(err) +
-                      " (is carenav-canbus running?)");
+    throw ConfigError(what + ": connect: " + errno_text(err) + " (is carenav-canbus running?)");
   }
   std::array<std::uint8_t, 64> hello{};
   const std::size_t len = wire::encode_hello(hello, wire::Role::kControl, false, "control");

@@ -16,17 +16,13 @@
 #include <stdexcept>
 
 #include "carenav/hal/can/can_frame_util.hpp"
+#include "unix_socket_util.hpp"
 
 namespace carenav::hal::can {
+using detail::errno_text;
+using detail::monotonic_now;
+
 namespace {
-
-TimeNs monotonic_now() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
-}
-
-std::string errno_text(int err) { return std::strerror(err); }
 
 // Packets read from one node per poll wake-up in threaded mode, so a flooding node
 // cannot starve the others.
@@ -399,12 +395,7 @@ void VirtualBusHub::pump(TimeNs now) {
 void VirtualBusHub::start(const std::string& socket_path) {
   if (running()) throw std::logic_error("VirtualBusHub::start: already running");
   const std::string what = "virtual CAN bus hub '" + socket_path + "'";
-  sockaddr_un addr{};
-  addr.sun_family = AF_UNIX;
-  if (socket_path.empty() || socket_path.size() >= sizeof addr.sun_path) {
-    throw ConfigError(what + ": socket path must be 1.." + std::to_string(sizeof addr.sun_path - 1) + " characters");
-  }
-  std::memcpy(addr.sun_path, socket_path.c_str(), socket_path.size() + 1);
+  const sockaddr_un addr = detail::unix_address(socket_path, what);
   const auto* sa = reinterpret_cast<const sockaddr*>(&addr);
 
   struct stat st{};

@@ -12,23 +12,19 @@
 
 #include "carenav/core/validation.hpp"
 #include "carenav/hal/can/can_frame_util.hpp"
+#include "unix_socket_util.hpp"
 
 namespace carenav::hal::can {
-namespace {
+using detail::errno_text;
+using detail::monotonic_now;
 
-TimeNs monotonic_now() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
-}
+namespace {
 
 int poll_ms_left(TimeNs deadline) {
   const TimeNs left = deadline - monotonic_now();
   if (left <= 0) return 0;
   return static_cast<int>(left / kNsPerMillisecond + 1);
 }
-
-std::string errno_text(int err) { return std::strerror(err); }
 
 }  // namespace
 
@@ -58,12 +54,7 @@ std::unique_ptr<VirtualBusTransport> VirtualBusTransport::adopt(int fd, std::str
 std::unique_ptr<VirtualBusTransport> VirtualBusTransport::connect(const std::string& socket_path,
                                                                  const VirtualNodeOptions& options) {
   const std::string what = "virtual CAN bus '" + socket_path + "'";
-  sockaddr_un addr{};
-  addr.sun_family = AF_UNIX;
-  if (socket_path.empty() || socket_path.size() >= sizeof addr.sun_path) {
-    throw ConfigError(what + ": socket path must be 1.." + std::to_string(sizeof addr.sun_path - 1) + " characters");
-  }
-  std::memcpy(addr.sun_path, socket_path.c_str(), socket_path.size() + 1);
+  const sockaddr_un addr = detail::unix_address(socket_path, what);
   const int fd = ::socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
   if (fd < 0) throw ConfigError(what + ": socket: " + errno_text(errno));
   if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
