@@ -24,19 +24,16 @@
 #include "carenav/hal/can/can_transport_factory.hpp"
 #include "carenav/hal/can/drive_emulator.hpp"
 
+#include "app_util.hpp"
+
 namespace {
 
 using namespace carenav;
 using namespace carenav::hal::can;
 
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
-
-TimeNs monotonic() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
-}
+using app::g_stop;
+using app::monotonic;
+using app::parse_double;
 
 void usage() {
   std::fprintf(stderr,
@@ -77,12 +74,6 @@ struct Options {
   std::vector<ScheduledCommand> faults;
   double duration = 0.0;
 };
-
-bool parse_double(const char* s, double& out) {
-  char* end = nullptr;
-  out = std::strtod(s, &end);
-  return end != s && *end == '\0' && std::isfinite(out);
-}
 
 bool parse_uint(const char* s, unsigned long lo, unsigned long hi, unsigned long& out) {
   char* end = nullptr;
@@ -304,7 +295,7 @@ int main(int argc, char** argv) {
     if (control < 0) return 1;
   }
   struct sigaction sa{};
-  sa.sa_handler = on_signal;
+  sa.sa_handler = app::on_stop_signal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);

@@ -29,19 +29,16 @@
 #include "carenav/hal/map/map_file.hpp"
 #include "carenav/hal/sim/laser_model.hpp"
 
+#include "app_util.hpp"
+
 namespace {
 
 using namespace carenav;
 using namespace carenav::hal::laser;
 
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
-
-TimeNs monotonic() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSecond + ts.tv_nsec;
-}
+using app::g_stop;
+using app::monotonic;
+using app::parse_double;
 
 void usage() {
   std::fprintf(stderr,
@@ -76,12 +73,6 @@ bool parse_int(const char* s, long lo, long hi, long& out) {
   if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) return false;
   out = v;
   return true;
-}
-
-bool parse_double(const char* s, double& out) {
-  char* end = nullptr;
-  out = std::strtod(s, &end);
-  return end != s && *end == '\0' && std::isfinite(out);
 }
 
 std::optional<Options> parse(int argc, char** argv) {
@@ -261,8 +252,8 @@ int main(int argc, char** argv) {
     usage();
     return 2;
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, app::on_stop_signal);
+  std::signal(SIGTERM, app::on_stop_signal);
   std::signal(SIGPIPE, SIG_IGN);
   try {
     Source src = opts->scans.empty() ? make_sim_source(*opts) : make_file_source(*opts);
