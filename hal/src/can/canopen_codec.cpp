@@ -76,6 +76,38 @@ std::uint32_t masked_value(const can_frame& f, std::uint8_t size) {
   return get_le(&f.data[4], size == 0 ? 4 : size);
 }
 
+/// What every SDO frame on `base` (request or response) shares: a standard 8-byte
+/// frame from a node, and the multiplexer. `node` is set once the id is known.
+DecodeError decode_sdo_header(const can_frame& f, std::uint32_t base, std::uint8_t& node, SdoMessage& m) {
+  if (!standard_data_frame(f)) return DecodeError::kNotStandard;
+  node = node_of(f, base);
+  if (node == 0) return DecodeError::kWrongId;
+  if (f.len != 8) return DecodeError::kWrongDlc;
+  m.index = static_cast<std::uint16_t>(get_le(&f.data[1], 2));
+  m.subindex = f.data[3];
+  return DecodeError::kOk;
+}
+
+/// An expedited initiate carrying a value (download request, upload response).
+DecodeError decode_expedited(const can_frame& f, SdoKind kind, SdoMessage& m) {
+  const std::uint8_t cmd = f.data[0];
+  if ((cmd & 0x10) != 0) return DecodeError::kBadCommand;  // reserved bit
+  const DecodeError e = expedited_size(cmd, m.size);
+  if (e != DecodeError::kOk) return e;
+  m.kind = kind;
+  m.value = masked_value(f, m.size);
+  return DecodeError::kOk;
+}
+
+/// A frame without a value (upload request, download response) or an abort: the
+/// rest of the command byte is reserved.
+DecodeError decode_plain(const can_frame& f, SdoKind kind, SdoMessage& m) {
+  if ((f.data[0] & 0x1F) != 0) return DecodeError::kBadCommand;
+  m.kind = kind;
+  if (kind == SdoKind::kAbort) m.abort_code = get_le(&f.data[4], 4);
+  return DecodeError::kOk;
+}
+
 }  // namespace
 
 const char* to_string(NmtCommand c) {
@@ -256,71 +288,31 @@ can_frame encode_sdo_response(std::uint8_t node, const SdoMessage& m) {
 }
 
 DecodeError decode_sdo_request(const can_frame& f, std::uint8_t& node, SdoMessage& out) {
-  if (!standard_data_frame(f)) return DecodeError::kNotStandard;
-  node = node_of(f, cob::kSdoRx);
-  if (node == 0) return DecodeError::kWrongId;
-  if (f.len != 8) return DecodeError::kWrongDlc;
-  const std::uint8_t cmd = f.data[0];
   SdoMessage m;
-  m.index = static_cast<std::uint16_t>(get_le(&f.data[1], 2));
-  m.subindex = f.data[3];
-  switch (cmd >> 5) {
-    case 1: {  // initiate download
-      if ((cmd & 0x10) != 0) return DecodeError::kBadCommand;  // reserved bit
-      const DecodeError e = expedited_size(cmd, m.size);
-      if (e != DecodeError::kOk) return e;
-      m.kind = SdoKind::kDownload;
-      m.value = masked_value(f, m.size);
-      break;
-    }
-    case 2:  // initiate upload: the remaining bits are reserved
-      if ((cmd & 0x1F) != 0) return DecodeError::kBadCommand;
-      m.kind = SdoKind::kUpload;
-      break;
-    case 4:
-      if ((cmd & 0x1F) != 0) return DecodeError::kBadCommand;
-      m.kind = SdoKind::kAbort;
-      m.abort_code = get_le(&f.data[4], 4);
-      break;
-    default:
-      return DecodeError::kBadCommand;
+  DecodeError e = decode_sdo_header(f, cob::kSdoRx, node, m);
+  if (e != DecodeError::kOk) return e;
+  switch (f.data[0] >> 5) {
+    case 1: e = decode_expedited(f, SdoKind::kDownload, m); break;  // initiate download
+    case 2: e = decode_plain(f, SdoKind::kUpload, m); break;        // initiate upload
+    case 4: e = decode_plain(f, SdoKind::kAbort, m); break;
+    default: return DecodeError::kBadCommand;
   }
-  out = m;
-  return DecodeError::kOk;
+  if (e == DecodeError::kOk) out = m;
+  return e;
 }
 
 DecodeError decode_sdo_response(const can_frame& f, std::uint8_t& node, SdoMessage& out) {
-  if (!standard_data_frame(f)) return DecodeError::kNotStandard;
-  node = node_of(f, cob::kSdoTx);
-  if (node == 0) return DecodeError::kWrongId;
-  if (f.len != 8) return DecodeError::kWrongDlc;
-  const std::uint8_t cmd = f.data[0];
   SdoMessage m;
-  m.index = static_cast<std::uint16_t>(get_le(&f.data[1], 2));
-  m.subindex = f.data[3];
-  switch (cmd >> 5) {
-    case 3:  // download response
-      if ((cmd & 0x1F) != 0) return DecodeError::kBadCommand;
-      m.kind = SdoKind::kDownload;
-      break;
-    case 2: {  // upload response
-      if ((cmd & 0x10) != 0) return DecodeError::kBadCommand;
-      const DecodeError e = expedited_size(cmd, m.size);
-      if (e != DecodeError::kOk) return e;
-      m.kind = SdoKind::kUpload;
-      m.value = masked_value(f, m.size);
-      break;
-    }
-    case 4:
-      if ((cmd & 0x1F) != 0) return DecodeError::kBadCommand;
-      m.kind = SdoKind::kAbort;
-      m.abort_code = get_le(&f.data[4], 4);
-      break;
-    default:
-      return DecodeError::kBadCommand;
+  DecodeError e = decode_sdo_header(f, cob::kSdoTx, node, m);
+  if (e != DecodeError::kOk) return e;
+  switch (f.data[0] >> 5) {
+    case 3: e = decode_plain(f, SdoKind::kDownload, m); break;    // download response
+    case 2: e = decode_expedited(f, SdoKind::kUpload, m); break;  // upload response
+    case 4: e = decode_plain(f, SdoKind::kAbort, m); break;
+    default: return DecodeError::kBadCommand;
   }
-  out = m;
-  return DecodeError::kOk;
+  if (e == DecodeError::kOk) out = m;
+  return e;
 }
 
 }  // namespace carenav::hal::can
