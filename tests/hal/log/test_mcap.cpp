@@ -47,6 +47,17 @@ void spit(const std::filesystem::path& p, std::string_view s) {
 }
 std::string as_string(const std::vector<std::byte>& b) { return {reinterpret_cast<const char*>(b.data()), b.size()}; }
 
+/// Writes the test log to `path` and reads it back whole in file order into `all`:
+/// the reference the corruption tests compare against. Fatal failure when the
+/// clean file does not read back cleanly (call in ASSERT_NO_FATAL_FAILURE).
+void write_and_read_back(const std::filesystem::path& path, McapCompression compression, std::size_t chunk_size,
+                         int count, std::vector<McapMessage>& all) {
+  write_test_log(path, compression, chunk_size, count);
+  McapReader reader;
+  all = reader.read_all(path, McapOrder::kFile);
+  ASSERT_TRUE(reader.report().ok()) << reader.report().describe(path);
+}
+
 void expect_same(const test::WrittenMessage& w, const McapMessage& r) {
   EXPECT_EQ(w.channel, r.channel_id);
   EXPECT_EQ(w.sequence, r.sequence);
@@ -201,10 +212,8 @@ TEST(McapReader, TruncatedAtManyOffsets) {
   const TempDir tmp;
   const auto& dir = tmp.path;
   const auto path = dir / "full.mcap";
-  write_test_log(path, McapCompression::kZstd, 4096, 150);
-  McapReader full_reader;
-  const auto all = full_reader.read_all(path, McapOrder::kFile);
-  ASSERT_TRUE(full_reader.report().ok()) << full_reader.report().describe(path);
+  std::vector<McapMessage> all;
+  ASSERT_NO_FATAL_FAILURE(write_and_read_back(path, McapCompression::kZstd, 4096, 150, all));
   const std::string bytes = slurp(path);
   const auto cut_path = dir / "cut.mcap";
 
@@ -240,10 +249,8 @@ TEST(McapReader, FlippedByteInChunkIsACrcErrorAtTheChunk) {
   const TempDir tmp;
   const auto& dir = tmp.path;
   const auto path = dir / "none.mcap";
-  write_test_log(path, McapCompression::kNone, 4096, 150);
-  McapReader full_reader;
-  const auto all = full_reader.read_all(path, McapOrder::kFile);
-  ASSERT_TRUE(full_reader.report().ok());
+  std::vector<McapMessage> all;
+  ASSERT_NO_FATAL_FAILURE(write_and_read_back(path, McapCompression::kNone, 4096, 150, all));
   // The third chunk: flip a byte in the middle of its (uncompressed) records.
   std::vector<std::uint64_t> chunk_offsets;
   for (const auto& m : all) {
@@ -282,10 +289,8 @@ TEST(McapReader, FlippedByteInZstdChunkSkipsThatChunk) {
   const TempDir tmp;
   const auto& dir = tmp.path;
   const auto path = dir / "zstd.mcap";
-  write_test_log(path, McapCompression::kZstd, 4096, 150);
-  McapReader full_reader;
-  const auto all = full_reader.read_all(path, McapOrder::kFile);
-  ASSERT_TRUE(full_reader.report().ok());
+  std::vector<McapMessage> all;
+  ASSERT_NO_FATAL_FAILURE(write_and_read_back(path, McapCompression::kZstd, 4096, 150, all));
   const std::uint64_t chunk = all.front().record_offset;
   const std::uint64_t end = all.front().record_end;
   std::string bytes = slurp(path);
@@ -307,9 +312,8 @@ TEST(McapReader, CorruptLengthStopsWithOffset) {
   const TempDir tmp;
   const auto& dir = tmp.path;
   const auto path = dir / "a.mcap";
-  write_test_log(path, McapCompression::kZstd, 4096, 100);
-  McapReader full_reader;
-  const auto all = full_reader.read_all(path, McapOrder::kFile);
+  std::vector<McapMessage> all;
+  ASSERT_NO_FATAL_FAILURE(write_and_read_back(path, McapCompression::kZstd, 4096, 100, all));
   const std::uint64_t second_chunk = [&] {
     for (const auto& m : all) {
       if (m.record_offset != all.front().record_offset) return m.record_offset;
@@ -413,10 +417,8 @@ TEST(McapReader, MessageIndexesAreCheckedAgainstTheChunk) {
   const TempDir tmp;
   const auto& dir = tmp.path;
   const auto path = dir / "a.mcap";
-  write_test_log(path, McapCompression::kNone, 4096, 60);
-  McapReader full_reader;
-  const auto all = full_reader.read_all(path, McapOrder::kFile);
-  ASSERT_TRUE(full_reader.report().ok());
+  std::vector<McapMessage> all;
+  ASSERT_NO_FATAL_FAILURE(write_and_read_back(path, McapCompression::kNone, 4096, 60, all));
   const std::uint64_t index_at = all.front().record_end;  // the first Message Index follows the chunk
   std::string bytes = slurp(path);
   ASSERT_EQ(static_cast<std::uint8_t>(bytes[index_at]), static_cast<std::uint8_t>(mcap::Op::kMessageIndex));
