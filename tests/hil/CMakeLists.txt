@@ -1,7 +1,7 @@
 # Hardware-in-loop (DESIGN §3, issue 3): carenav-canbus, carenav-drive-emulator and
 # carenav as three processes on the userspace virtual CAN bus. Real time, so each
 # case takes seconds; ctest -L hil.
-carenav_test(test_hil SOURCES test_hil.cpp LIBS nlohmann_json::nlohmann_json LABELS hil SERIAL)
+carenav_test(test_hil SOURCES test_hil.cpp LIBS carenav::hal nlohmann_json::nlohmann_json LABELS hil SERIAL)
 target_include_directories(test_hil PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_hil PRIVATE
   CARENAV_BIN="$<TARGET_FILE:carenav>"

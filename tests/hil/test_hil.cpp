@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "carenav/hal/can/socketcan_transport.hpp"
 #include "child_process.hpp"
 
 namespace carenav::testing {
@@ -153,6 +154,25 @@ TEST_F(Hil, DrivesToTheGoalOverTheVirtualBus) {
   const std::string status = emulator_command(control_, dir_ / "reply.sock", "status");
   EXPECT_NE(status.find("state=\"ready to switch on\""), std::string::npos) << status;
   EXPECT_NEAR(emulator_velocity(status, 1), 0.0, 0.01) << status;
+}
+
+// The production path: the same bench over a kernel vcan interface where the
+// kernel has one (CARENAV_VCAN=vcan0, or an existing vcan0).
+TEST_F(Hil, DrivesToTheGoalOverKernelVcan) {
+  std::string why, ifname;
+  if (!hal::can::socketcan_available(why, &ifname)) GTEST_SKIP() << "no kernel vcan here: " << why;
+  emulator_ = std::make_unique<ChildProcess>(
+      DRIVE_EMULATOR_BIN,
+      std::vector<std::string>{"--bus", "socketcan:" + ifname, "--nodes", "1,2", "--control", control_.string()},
+      dir_ / "emulator.out");
+  ASSERT_TRUE(emulator_->wait_for_output("drive emulator ready", 10.0)) << emulator_->output();
+  std::string yaml = slurp(write_config(9.0));
+  yaml = std::regex_replace(yaml, std::regex("bus: virtual:[^ ]+"), "bus: socketcan:" + ifname);
+  const fs::path cfg = dir_ / "vcan.yaml";
+  std::ofstream(cfg) << yaml;
+  start_controller(cfg);
+  ASSERT_EQ(controller_->wait(90.0), 0) << controller_->output();
+  EXPECT_EQ(read_summary()["outcome"], "goal");
 }
 
 TEST_F(Hil, EmulatorKilledIsDetectedWithinThreeHeartbeatPeriods) {
