@@ -1,7 +1,5 @@
 #include "carenav/rt/devices/depth_camera_device.hpp"
 
-#include <algorithm>
-
 #include "device_util.hpp"
 
 namespace carenav::rt {
@@ -41,18 +39,10 @@ DepthCameraDevice::DepthCameraDevice(const DepthCameraConfig& cfg, DepthPointsQu
 TimeNs DepthCameraDevice::now() const { return clock_ ? clock_() : hal::camera::monotonic_now(); }
 
 void DepthCameraDevice::poll(TimeNs max_wait) {
-  if (!camera_.is_open()) {
-    TimeNs t = now();
-    if (t >= next_open_) {
-      next_open_ = t + from_seconds(cfg_.reopen_interval_s);
-      (void)camera_.open();
-      t = now();
-    }
-    if (!camera_.is_open()) {
-      detail::sleep_ns(std::min(max_wait, next_open_ - t));
-      publish(now());
-      return;
-    }
+  if (!detail::open_when_due(camera_, next_open_, from_seconds(cfg_.reopen_interval_s), max_wait,
+                             [this] { return now(); })) {
+    publish(now());
+    return;
   }
   switch (camera_.read(frame_)) {
     case hal::camera::OpenNI2DepthCamera::ReadResult::frame: {

@@ -26,6 +26,25 @@ inline void note_error(hal::DeviceHealth& h, TimeNs now, std::string_view what) 
   h.last_error_time = now;
 }
 
+/// Opens `dev` when it is closed and its next attempt (`next_open`) is due; the
+/// attempt after is `interval` later, so a missing device is not retried in a busy
+/// loop. Returns true when `dev` is open. Otherwise it sleeps until the next
+/// attempt or for `max_wait`, whichever is sooner, and returns false. `now()` is the
+/// device's clock. Real-time safe while open; opening is not.
+template <class Device, class Clock>
+bool open_when_due(Device& dev, TimeNs& next_open, TimeNs interval, TimeNs max_wait, const Clock& now) {
+  if (dev.is_open()) return true;
+  TimeNs t = now();
+  if (t >= next_open) {
+    next_open = t + interval;
+    (void)dev.open();
+    t = now();
+  }
+  if (dev.is_open()) return true;
+  sleep_ns(std::min(max_wait, next_open - t));
+  return false;
+}
+
 /// Health of a driver (`driver`) plus the device's own errors (`own`) and the
 /// queue's drops: the newer last error wins. Real-time safe.
 inline hal::DeviceHealth merge_health(const hal::DeviceHealth& driver, const hal::DeviceHealth& own,

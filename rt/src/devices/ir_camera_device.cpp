@@ -1,7 +1,5 @@
 #include "carenav/rt/devices/ir_camera_device.hpp"
 
-#include <algorithm>
-
 #include "device_util.hpp"
 
 namespace carenav::rt {
@@ -40,18 +38,10 @@ IrCameraDevice::IrCameraDevice(const IrSourceConfig& cfg, IrPairQueue& pairs, Do
 TimeNs IrCameraDevice::now() const { return clock_ ? clock_() : hal::camera::monotonic_now(); }
 
 void IrCameraDevice::poll(TimeNs max_wait) {
-  if (!camera_.is_open()) {
-    TimeNs t = now();
-    if (t >= next_open_) {
-      next_open_ = t + from_seconds(cfg_.reopen_interval_s);
-      (void)camera_.open();
-      t = now();
-    }
-    if (!camera_.is_open()) {
-      detail::sleep_ns(std::min(max_wait, next_open_ - t));
-      publish(now());
-      return;
-    }
+  if (!detail::open_when_due(camera_, next_open_, from_seconds(cfg_.reopen_interval_s), max_wait,
+                             [this] { return now(); })) {
+    publish(now());
+    return;
   }
   switch (camera_.read(pair_)) {
     case hal::camera::V4l2IrCamera::ReadResult::pair:
