@@ -16,6 +16,7 @@ carenav_test(test_hal_camera
 # driver repository (test_openni2_depth.cpp); not a test by itself.
 add_executable(openni2_dummy_probe openni2_dummy_probe.cpp)
 target_link_libraries(openni2_dummy_probe PRIVATE carenav::hal carenav_warnings ${CMAKE_DL_LIBS})
+target_include_directories(openni2_dummy_probe PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 add_dependencies(test_hal_camera openni2_dummy_probe)
 target_compile_definitions(test_hal_camera PRIVATE
   CARENAV_OPENNI2_PROBE="$<TARGET_FILE:openni2_dummy_probe>")

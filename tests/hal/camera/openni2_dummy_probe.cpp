@@ -5,42 +5,19 @@
 //
 // usage: openni2_dummy_probe where
 //        openni2_dummy_probe <uri> <width> <height> <fps> <frames> <set_intrinsics 0|1>
-#include <dlfcn.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
 #include "carenav/hal/camera/openni2_depth.hpp"
-
-// Under AddressSanitizer: OpenNI2 2.2 and its Dummy driver leak at shutdown
-// (about 9 KB for initialize() + shutdown() alone, plus the Dummy driver's
-// OniDeviceInfo from every tryDevice). Suppress leaks whose allocation stack
-// runs through those two libraries, nothing else; full unwinding is needed
-// because they are built without frame pointers. Unused in other builds.
-extern "C" const char* __lsan_default_suppressions() { return "leak:libOpenNI2.so\nleak:libDummyDevice.so\n"; }
-extern "C" const char* __asan_default_options() { return "fast_unwind_on_malloc=0"; }
-
-namespace {
-
-void print_library() {
-  Dl_info info{};
-  void* sym = dlsym(RTLD_DEFAULT, "oniInitialize");
-  if (sym != nullptr && dladdr(sym, &info) != 0 && info.dli_fname != nullptr) {
-    std::printf("openni2_library=%s\n", info.dli_fname);
-  } else {
-    std::printf("openni2_library=?\n");
-  }
-}
-
-}  // namespace
+#include "openni2_probe_util.hpp"
 
 int main(int argc, char** argv) {
   using carenav::hal::camera::OpenNI2DepthCamera;
   using carenav::hal::camera::OpenNI2DepthConfig;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   if (argc == 2 && std::string(argv[1]) == "where") {
-    print_library();
+    carenav::testing::print_openni2_library();
     return 0;
   }
   if (argc != 7) {
@@ -60,7 +37,7 @@ int main(int argc, char** argv) {
 
   OpenNI2DepthCamera cam(cfg);
   const bool ok = cam.open();
-  print_library();
+  carenav::testing::print_openni2_library();
   std::printf("open_ok=%d\n", ok ? 1 : 0);
   if (!ok) {
     std::printf("error=%.*s\n", static_cast<int>(cam.last_error().size()), cam.last_error().data());

@@ -5,8 +5,6 @@
 //
 // usage: depth_device_probe where
 //        depth_device_probe <uri> <samples>
-#include <dlfcn.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,31 +14,14 @@
 
 #include "allocation_counter.hpp"
 #include "carenav/rt/devices/depth_camera_device.hpp"
-
-// OpenNI2 2.2 and its Dummy driver leak at shutdown (see openni2_dummy_probe.cpp).
-extern "C" const char* __lsan_default_suppressions() { return "leak:libOpenNI2.so\nleak:libDummyDevice.so\n"; }
-extern "C" const char* __asan_default_options() { return "fast_unwind_on_malloc=0"; }
-
-namespace {
-
-void print_library() {
-  Dl_info info{};
-  void* sym = dlsym(RTLD_DEFAULT, "oniInitialize");
-  if (sym != nullptr && dladdr(sym, &info) != 0 && info.dli_fname != nullptr) {
-    std::printf("openni2_library=%s\n", info.dli_fname);
-  } else {
-    std::printf("openni2_library=?\n");
-  }
-}
-
-}  // namespace
+#include "openni2_probe_util.hpp"
 
 int main(int argc, char** argv) {
   using namespace carenav;
   using namespace carenav::rt;
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   if (argc == 2 && std::string(argv[1]) == "where") {
-    print_library();
+    carenav::testing::print_openni2_library();
     return 0;
   }
   if (argc != 3) {
@@ -121,7 +102,7 @@ int main(int argc, char** argv) {
                   std::lround(xmin[i] * 1000.0), std::lround(xmax[i] * 1000.0), static_cast<long long>(stamps[i]));
     }
   }
-  print_library();
+  carenav::testing::print_openni2_library();
   (void)mailbox.fetch();
   const DeviceHealthSnapshot& s = mailbox.read();
   std::printf("state=%s\n", to_string(s.state));
