@@ -5,7 +5,7 @@ carenav_test(test_rt_devices
   SOURCES test_sensors_config.cpp test_laser_device.cpp test_ir_camera_device.cpp test_depth_camera_device.cpp
   LIBS carenav::rt yaml-cpp opencv_core opencv_imgcodecs
   LABELS rt)
-target_include_directories(test_rt_devices PRIVATE ${CMAKE_SOURCE_DIR}/rt/src)
+target_include_directories(test_rt_devices PRIVATE ${CMAKE_SOURCE_DIR}/rt/src ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(test_rt_devices PRIVATE
   CARENAV_LASER_EMULATOR="$<TARGET_FILE:carenav-laser-emulator>"
   CARENAV_DEPTH_DEVICE_PROBE="$<TARGET_FILE:depth_device_probe>")
