@@ -76,14 +76,7 @@ void DepthCameraDevice::publish(TimeNs now) {
   const std::uint64_t qd = queue_.drops() - queue_drops_at_start_;
   const hal::DeviceHealth merged = detail::merge_health(camera_.health(), own_, qd);
   state_ = classify_device(merged, now, period_, cfg_.stale_periods, false);
-  DeviceHealthSnapshot s;
-  s.health = merged;
-  s.state = state_;
-  s.at = now;
-  s.period = period_;
-  s.queue_drops = qd;
-  mailbox_.write(s);
-  if (second_ != nullptr) second_->write(s);
+  detail::publish_health(mailbox_, second_, merged, state_, now, period_, qd);
   health_ = merged;
 }
 

@@ -8,6 +8,8 @@
 
 #include "carenav/core/time.hpp"
 #include "carenav/hal/device_health.hpp"
+#include "carenav/rt/devices/device_health_snapshot.hpp"
+#include "carenav/rt/mailbox.hpp"
 
 namespace carenav::rt::detail {
 
@@ -57,6 +59,21 @@ inline hal::DeviceHealth merge_health(const hal::DeviceHealth& driver, const hal
     h.last_error_time = own.last_error_time;
   }
   return h;
+}
+
+/// Publishes one health snapshot to the device's mailbox and, if set, its second
+/// reader's. Real-time safe.
+inline void publish_health(Mailbox<DeviceHealthSnapshot>& mailbox, Mailbox<DeviceHealthSnapshot>* second,
+                           const hal::DeviceHealth& health, DeviceState state, TimeNs now, TimeNs period,
+                           std::uint64_t queue_drops) {
+  DeviceHealthSnapshot s;
+  s.health = health;
+  s.state = state;
+  s.at = now;
+  s.period = period;
+  s.queue_drops = queue_drops;
+  mailbox.write(s);
+  if (second != nullptr) second->write(s);
 }
 
 }  // namespace carenav::rt::detail

@@ -64,14 +64,7 @@ void IrCameraDevice::publish(TimeNs now) {
   h.drops += qd;
   // Frames of the camera are single images; the rate of interest is pairs.
   state_ = classify_device(h, now, period_, cfg_.stale_periods, false);
-  DeviceHealthSnapshot s;
-  s.health = h;
-  s.state = state_;
-  s.at = now;
-  s.period = period_;
-  s.queue_drops = qd;
-  mailbox_.write(s);
-  if (second_ != nullptr) second_->write(s);
+  detail::publish_health(mailbox_, second_, h, state_, now, period_, qd);
   health_ = h;
 }
 

@@ -125,14 +125,7 @@ void LaserDevice::poll(TimeNs max_wait) {
 void LaserDevice::publish(TimeNs now) {
   const TimeNs p = period();
   state_ = classify_device(health_, now, p, cfg_.stale_periods, refused_);
-  DeviceHealthSnapshot s;
-  s.health = health_;
-  s.state = state_;
-  s.at = now;
-  s.period = p;
-  s.queue_drops = scans_.drops() - queue_drops_at_start_;
-  mailbox_.write(s);
-  if (second_ != nullptr) second_->write(s);
+  detail::publish_health(mailbox_, second_, health_, state_, now, p, scans_.drops() - queue_drops_at_start_);
 }
 
 }  // namespace carenav::rt
