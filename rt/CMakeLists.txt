@@ -25,6 +25,11 @@ set(RT_CONTROLLER_SOURCES
   src/report.cpp
   src/cli.cpp
   src/service_notifier.cpp
+  # --- MCAP run log and replay (issue 4) ---
+  src/telemetry/telemetry.cpp
+  src/telemetry/log_codec.cpp
+  src/telemetry/run_log.cpp
+  src/replay.cpp
   # --- real sensors on device threads (issue 3) ---
   src/devices/device_health_snapshot.cpp
   src/devices/sensors_config.cpp

@@ -11,6 +11,7 @@
 #include "carenav/rt/clock.hpp"
 #include "carenav/rt/config_loader.hpp"
 #include "carenav/rt/controller.hpp"
+#include "carenav/rt/replay.hpp"
 #include "carenav/rt/report.hpp"
 #include "carenav/rt/service_notifier.hpp"
 #include "carenav/rt/version.hpp"
@@ -64,6 +65,26 @@ int main(int argc, char** argv) {
     return kExitOk;
   }
 
+  if (!opts->replay.empty()) {
+    try {
+      ReplayOptions ro;
+      ro.log = opts->replay;
+      ro.config = opts->config;
+      ro.seed = opts->seed;
+      ro.duration_s = opts->duration_s;
+      const ReplayResult r = replay_log(ro);
+      const std::string text = r.text(ro.log);
+      (r.damaged ? std::cerr : std::cout) << text;
+      return r.exit_code();
+    } catch (const carenav::ConfigError& e) {
+      std::cerr << "carenav: configuration error\n" << e.what() << "\n";
+      return kExitUsage;
+    } catch (const std::exception& e) {
+      std::cerr << "carenav: replay: " << e.what() << "\n";
+      return kExitFailure;
+    }
+  }
+
   // Under systemd (Type=notify) these go to the manager; otherwise no-ops.
   ServiceNotifier service;
   // Handlers first: a SIGTERM while the map loads must not kill us with the
@@ -98,6 +119,7 @@ int main(int argc, char** argv) {
 
   RunOptions run;
   run.realtime = opts->realtime;
+  run.log_file = opts->log;
   run.stop = &g_stop;
   if (!opts->quiet) run.log = [](const std::string& line) { std::cout << line << std::endl; };
   // The controller calls these from its main thread (this thread's callee), so

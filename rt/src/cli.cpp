@@ -6,7 +6,9 @@
 namespace carenav::rt {
 
 std::string usage_text() {
-  return "usage: carenav --config FILE [--seed N] [--duration S] [--summary FILE.json] [--realtime | --fast] [--quiet]\n"
+  return "usage: carenav --config FILE [--seed N] [--duration S] [--summary FILE.json] [--log FILE.mcap]\n"
+         "                     [--realtime | --fast] [--quiet]\n"
+         "       carenav --replay FILE.mcap [--config FILE]\n"
          "       carenav --help | --version\n"
          "\n"
          "Runs the carenav navigation controller. With a simulation configuration\n"
@@ -19,6 +21,13 @@ std::string usage_text() {
          "  --realtime         stage threads on the monotonic clock, paced at wall-clock speed\n"
          "  --fast             deterministic scheduler on a virtual clock, as fast as possible (default)\n"
          "  --quiet            no status lines, only the final report\n"
+         "  --log FILE.mcap    records the run (scans, poses, plans, people, costmap, events, commands)\n"
+         "                     for Foxglove Studio and for --replay\n"
+         "  --replay FILE.mcap feeds a log's recorded sensor inputs through estimation and planning on\n"
+         "                     the virtual clock and compares the commands with the recorded ones\n"
+         "                     (exit 0 identical, 1 mismatch or damaged log); the configuration\n"
+         "                     recorded in the log is used unless --config names another (then\n"
+         "                     differences are reported and the exit status is 0)\n"
          "\n"
          "exit status: 0 goal reached or clean stop, 1 runtime failure (collision, timeout,\n"
          "stuck, safe stop), 2 usage or configuration error\n";
@@ -49,6 +58,14 @@ std::optional<CliOptions> parse_cli(const std::vector<std::string>& args, std::s
       const auto* v = value(i, a);
       if (!v) return std::nullopt;
       o.config = *v;
+    } else if (a == "--log") {
+      const auto* v = value(i, a);
+      if (!v) return std::nullopt;
+      o.log = *v;
+    } else if (a == "--replay") {
+      const auto* v = value(i, a);
+      if (!v) return std::nullopt;
+      o.replay = *v;
     } else if (a == "--summary") {
       const auto* v = value(i, a);
       if (!v) return std::nullopt;
@@ -83,7 +100,11 @@ std::optional<CliOptions> parse_cli(const std::vector<std::string>& args, std::s
       return std::nullopt;
     }
   }
-  if (!o.help && !o.version && o.config.empty()) {
+  if (!o.replay.empty() && (!o.log.empty() || o.realtime)) {
+    error = "--replay cannot be combined with --log or --realtime";
+    return std::nullopt;
+  }
+  if (!o.help && !o.version && o.config.empty() && o.replay.empty()) {
     error = "--config FILE is required";
     return std::nullopt;
   }

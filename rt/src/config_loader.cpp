@@ -220,6 +220,8 @@ void read_runtime(YamlMap m, RuntimeConfig& r) {
   m.get("physics_rate_hz", r.physics_rate_hz);
   m.get("wheel_state_rate_hz", r.wheel_state_rate_hz);
   m.get("snapshot_rate_hz", r.snapshot_rate_hz);
+  m.get("log_grid_rate_hz", r.log_grid_rate_hz);
+  m.get("log_truth_rate_hz", r.log_truth_rate_hz);
   m.get("max_consecutive_overruns", r.max_consecutive_overruns);
   m.get("command_timeout_periods", r.command_timeout_periods);
   m.get("stale_laser_periods", r.stale_laser_periods);

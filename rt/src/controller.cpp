@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <cmath>
 #include <numeric>
 #include <sstream>
@@ -16,6 +17,7 @@
 #include "carenav/rt/periodic_loop.hpp"
 #include "carenav/rt/stages/drive_stage.hpp"
 #include "carenav/rt/stages/estimation_stage.hpp"
+#include "carenav/rt/telemetry/run_log.hpp"
 
 namespace carenav::rt {
 namespace {
@@ -108,6 +110,15 @@ struct Controller::Parts {
   LatencyHistogram planner_wakeup;
   std::string rt_settings = "not requested (deterministic simulation)";
   TimeNs end_time = 0;
+  // --log (telemetry/run_log.hpp): queues, taps on the stages' threads, the writer.
+  std::unique_ptr<telemetry::TelemetryQueues> telemetry;
+  std::unique_ptr<telemetry::EstimationRecorder> estimation_recorder;
+  std::unique_ptr<telemetry::PlannerTap> planner_tap;
+  std::unique_ptr<telemetry::TruthTap> truth_tap;
+  std::unique_ptr<telemetry::RunLog> log;
+  std::unique_ptr<telemetry::LogDrainStage> log_drain;
+  std::atomic<std::uint64_t> planner_overruns{0};
+  std::string log_error;
 };
 
 Controller::Controller(const ControllerConfig& cfg) : cfg_(cfg) {
@@ -203,10 +214,13 @@ void Controller::run_deterministic(const RunOptions& options) {
   // estimation → planner → drive; the drives' command reaches the physics at the
   // next device tick (DESIGN §3).
   s.add(*p.devices, p.device_period);
+  if (p.truth_tap) s.add(*p.truth_tap, p.device_period);
   s.add(*p.estimation, 0);
   s.add(*p.planning, hz_to_period(cfg_.runtime.planner_rate_hz));
+  if (p.planner_tap) s.add(*p.planner_tap, hz_to_period(cfg_.runtime.planner_rate_hz));
   s.add(*p.drive, hz_to_period(cfg_.runtime.drive_rate_hz));
   if (p.can) s.add(*p.can, hz_to_period(cfg_.runtime.drive_rate_hz));
+  if (p.log_drain) s.add(*p.log_drain, 0);  // last: the log drains at the end of every instant
   if (options.on_ready) options.on_ready();
   s.run_until(
       p.end_time, [&] { return check_end(p.virtual_clock.now()) || (options.stop && options.stop->load()); },
@@ -257,6 +271,7 @@ void Controller::run_threads(const RunOptions& options) {
         if (loop.end_cycle() && is_planner) {
           p.wiring.safety.latch(SafeReason::kPlannerOverruns, "consecutive planner overruns", deadline - t0);
         }
+        if (is_planner) p.planner_overruns.store(loop.stats().overruns, std::memory_order_release);
       }
       if (is_planner) {
         p.planner_loop = loop.stats();
@@ -292,8 +307,24 @@ void Controller::run_threads(const RunOptions& options) {
       while (!stop.load(std::memory_order_acquire)) d->poll(50 * kNsPerMillisecond);
     });
   }
-  std::thread sim = periodic(rtc.sim_thread, p.device_period, *p.devices, false);
-  std::thread planner = periodic(rtc.planner_thread, hz_to_period(rtc.planner_rate_hz), *p.planning, true);
+  std::thread sim = periodic(rtc.sim_thread, p.device_period, *p.devices, false, p.truth_tap.get());
+  std::thread planner =
+      periodic(rtc.planner_thread, hz_to_period(rtc.planner_rate_hz), *p.planning, true, p.planner_tap.get());
+  // The log writer: its own thread at normal priority; a failure stops logging, never the run.
+  std::atomic<bool> writer_stop{false};
+  std::thread writer;
+  if (p.log) {
+    writer = std::thread([&] {
+      try {
+        while (!writer_stop.load(std::memory_order_acquire)) {
+          p.log->drain(std::max<TimeNs>(ctl_now(), 0));
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+      } catch (const std::exception& e) {
+        p.log_error = e.what();
+      }
+    });
+  }
   std::thread drive = periodic(rtc.drive_thread, hz_to_period(rtc.drive_rate_hz), *p.drive, false, p.can.get());
 
   // Main thread: end conditions, stop requests, service notifications and one
@@ -361,6 +392,8 @@ void Controller::run_threads(const RunOptions& options) {
   planner.join();
   drive.join();
   estimation.join();
+  writer_stop.store(true, std::memory_order_release);
+  if (writer.joinable()) writer.join();
   reporter.print_summary();
   p.rt_settings = reporter.refusals() == 0
                       ? "all requested settings granted"
@@ -381,6 +414,7 @@ RunResult Controller::run(const RunOptions& options) {
       throw ConfigError("sensors.depth_cameras: real cameras run in real time; start with --realtime");
     }
   }
+  if (!options.log_file.empty()) start_log(options);
   const auto w0 = std::chrono::steady_clock::now();
   if (options.realtime) run_threads(options);
   else run_deterministic(options);
@@ -388,9 +422,52 @@ RunResult Controller::run(const RunOptions& options) {
   return collect(options, wall);
 }
 
+void Controller::start_log(const RunOptions& options) {
+  Parts& p = *parts_;
+  telemetry::RunLogInfo info;
+  if (!cfg_.source.empty()) {
+    std::ifstream in(cfg_.source, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    info.config_yaml = text.str();
+    info.config_file = std::filesystem::absolute(cfg_.source).string();
+  }
+  info.seed = cfg_.seed;
+  info.duration_s = cfg_.duration_s;
+  info.realtime = options.realtime;
+  info.map = &p.map;
+  info.X_base_laser = cfg_.estimation.X_base_laser;
+  const LaserScan proto = scan_prototype(cfg_, p.world);
+  p.telemetry = std::make_unique<telemetry::TelemetryQueues>(proto, p.wiring.snapshot.read().costmap,
+                                                             p.planner.global().nf().geometry());
+  p.estimation_recorder = std::make_unique<telemetry::EstimationRecorder>(*p.telemetry, proto);
+  p.estimation->set_tap(p.estimation_recorder.get());
+  p.planner_tap = std::make_unique<telemetry::PlannerTap>(*p.telemetry, *p.planning, p.planner, p.wiring,
+                                                          from_seconds(1.0 / cfg_.runtime.log_grid_rate_hz));
+  p.truth_tap = std::make_unique<telemetry::TruthTap>(*p.telemetry, p.world, from_seconds(1.0 / cfg_.runtime.log_truth_rate_hz));
+  p.log = std::make_unique<telemetry::RunLog>(options.log_file, info, *p.telemetry,
+                                              telemetry::EventSources{&p.wiring, p.planning.get(),
+                                                                      options.realtime ? &p.planner_overruns : nullptr});
+  if (!options.realtime) p.log_drain = std::make_unique<telemetry::LogDrainStage>(*p.log);
+}
+
+ReplayParts Controller::replay_parts() {
+  Parts& p = *parts_;
+  return {p.wiring, *p.estimation, *p.planning, p.virtual_clock, hz_to_period(cfg_.runtime.planner_rate_hz)};
+}
+
 RunResult Controller::collect(const RunOptions& options, double wall_s) {
   Parts& p = *parts_;
   RunResult r;
+  if (p.log) {
+    try {
+      p.log->finish(to_string(p.planning->outcome()), p.planning->outcome_time());
+    } catch (const std::exception& e) {
+      if (p.log_error.empty()) p.log_error = e.what();
+    }
+    r.log = p.log->summary();
+    r.log.error = p.log_error;
+  }
   r.realtime = options.realtime;
   r.seed = cfg_.seed;
   r.config_file = cfg_.source.string();

@@ -48,6 +48,10 @@ void RuntimeConfig::validate(Validator& v) const {
   v.check(wheel_state_rate_hz > 0.0 && wheel_state_rate_hz <= physics_rate_hz, "wheel_state_rate_hz",
           wheel_state_rate_hz, "must be in (0, physics_rate_hz] Hz");
   v.check(snapshot_rate_hz >= planner_rate_hz, "snapshot_rate_hz", snapshot_rate_hz, "must be >= planner_rate_hz");
+  v.check(log_grid_rate_hz > 0.0 && log_grid_rate_hz <= planner_rate_hz, "log_grid_rate_hz", log_grid_rate_hz,
+          "must be in (0, planner_rate_hz] Hz");
+  v.check(log_truth_rate_hz > 0.0 && log_truth_rate_hz <= 100.0, "log_truth_rate_hz", log_truth_rate_hz,
+          "must be in (0, 100] Hz");
   v.check(max_consecutive_overruns >= 1, "max_consecutive_overruns", max_consecutive_overruns, "must be >= 1");
   v.check(command_timeout_periods >= 1.0, "command_timeout_periods", command_timeout_periods, "must be >= 1");
   v.check(stale_laser_periods >= 1.0, "stale_laser_periods", stale_laser_periods, "must be >= 1");

@@ -73,6 +73,18 @@ std::string summary_json(const RunResult& r) {
   j["devices"] = std::move(devices);
   j["realtime_settings"] = r.rt_settings;
   j["command_stream_hash"] = hex64(r.command_hash);
+  if (!r.log.file.empty()) {
+    // The shape of tools/mcap-validate's EXPECTED.json (message_count, compression, channels).
+    auto chans = nlohmann::ordered_json::array();
+    for (const auto& c : r.log.channels) {
+      chans.push_back({{"topic", c.topic}, {"schema_name", c.schema_name}, {"schema_encoding", c.schema_encoding},
+                       {"message_encoding", c.message_encoding}, {"message_count", c.message_count}});
+    }
+    j["log"] = {{"file", r.log.file},           {"message_count", r.log.messages}, {"compression", r.log.compression},
+                {"bytes", r.log.bytes},         {"telemetry_drops", r.log.telemetry_drops},
+                {"events", r.log.events},       {"writer_cpu_s", r.log.writer_cpu_s},
+                {"error", r.log.error},         {"channels", std::move(chans)}};
+  }
   return j.dump(2) + "\n";
 }
 
@@ -120,6 +132,14 @@ void print_report(const RunResult& r, std::ostream& os) {
   std::snprintf(line, sizeof line, "  simulated %.1f s in %.2f s wall (%.0fx); command stream hash %s\n", r.sim_time_s,
                 r.wall_time_s, r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0, hex64(r.command_hash).c_str());
   os << line;
+  if (!r.log.file.empty()) {
+    std::snprintf(line, sizeof line, "  log %s: %llu messages, %.2f MB, %llu events, %llu telemetry drops%s%s\n",
+                  r.log.file.c_str(), static_cast<unsigned long long>(r.log.messages),
+                  static_cast<double>(r.log.bytes) * 1e-6, static_cast<unsigned long long>(r.log.events),
+                  static_cast<unsigned long long>(r.log.telemetry_drops), r.log.error.empty() ? "" : "; STOPPED: ",
+                  r.log.error.c_str());
+    os << line;
+  }
 }
 
 bool write_run_png(const RunResult& r, const OccupancyGrid& map, const std::filesystem::path& png, std::string& error) {

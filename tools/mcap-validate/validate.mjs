@@ -13,6 +13,9 @@
 //     "channels": [ { "topic", "schema_name", "schema_encoding", "message_encoding",
 //                     "message_count" }, ... ] }
 //
+// or a carenav run summary JSON (`carenav --log F.mcap --summary S.json`), whose
+// "log" object has that shape.
+//
 // zstd chunks are decompressed with fzstd (pure JavaScript, no native or WASM
 // build step). Exit 0 when everything matches, 1 with one line per problem.
 import { existsSync } from "node:fs";
@@ -190,7 +193,9 @@ function stream(expected, bytes, chunkCount) {
 }
 
 try {
-  const expected = JSON.parse(await readFile(expectedPath, "utf8"));
+  let expected = JSON.parse(await readFile(expectedPath, "utf8"));
+  // A carenav run summary (--summary with --log) holds the expectations under "log".
+  if (expected.channels === undefined && expected.log !== undefined) expected = expected.log;
   const bytes = new Uint8Array(await readFile(file));
   const chunkCount = await indexed(expected, bytes);
   stream(expected, bytes, chunkCount);

@@ -354,6 +354,7 @@ class Scanner {
 
 const McapReadReport& McapReader::read(const std::filesystem::path& path, const Callback& on_message) {
   schemas_.clear();
+  metadata_.clear();
   channels_.clear();
   report_ = McapReadReport{};
   state_ = std::make_unique<State>();
@@ -507,6 +508,25 @@ const McapReadReport& McapReader::read(const std::filesystem::path& path, const 
             break;
           }
           st.chunk_indexes.push_back(e);
+          break;
+        }
+        case Op::kMetadata: {
+          McapMetadataInfo m;
+          m.offset = at;
+          m.name = c.get_string();
+          const auto map_bytes = c.get<std::uint32_t>();
+          Cursor mc(c.get_span(map_bytes));
+          while (c.ok() && mc.ok() && mc.remaining() > 0) {
+            std::string k(mc.get_string());
+            std::string v(mc.get_string());
+            if (mc.ok()) m.values.emplace(std::move(k), std::move(v));
+          }
+          if (!c.ok() || !mc.ok()) {
+            sc.issue(at, "Metadata record is malformed");
+            stop = true;
+            break;
+          }
+          if (!st.in_summary) metadata_.push_back(std::move(m));
           break;
         }
         case Op::kSummaryOffset:

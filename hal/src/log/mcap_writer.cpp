@@ -71,6 +71,7 @@ void McapWriter::open(const std::filesystem::path& path, const McapWriterOptions
   schema_records_.clear();
   channel_records_.clear();
   channel_message_counts_.clear();
+  metadata_.clear();
   chunk_.clear();
   chunk_.reserve(options_.chunk_size + 4096);
   chunk_index_.clear();
@@ -144,6 +145,23 @@ std::uint16_t McapWriter::add_channel(std::uint16_t schema_id, std::string_view 
   channel_message_counts_.push_back(0);
   chunk_index_.emplace_back();
   return id;
+}
+
+void McapWriter::add_metadata(std::string_view name, const std::map<std::string, std::string>& metadata) {
+  require_open("add_metadata");
+  close_chunk();  // Metadata records live outside chunks
+  std::vector<std::byte> rec;
+  put_string(rec, name);
+  const std::size_t map_at = rec.size();
+  put(rec, std::uint32_t{0});
+  for (const auto& [k, v] : metadata) {
+    put_string(rec, k);
+    put_string(rec, v);
+  }
+  mcap::patch_u32(rec, map_at, static_cast<std::uint32_t>(rec.size() - map_at - 4));
+  const std::uint64_t at = position_;
+  write_record(op(Op::kMetadata), rec);
+  metadata_.push_back({at, position_ - at, std::string(name)});
 }
 
 void McapWriter::write(std::uint16_t channel_id, std::uint32_t sequence, TimeNs log_time_ns, TimeNs publish_time_ns,
@@ -300,7 +318,7 @@ void McapWriter::finish() {
     put(rec, static_cast<std::uint16_t>(schema_records_.size()));
     put(rec, static_cast<std::uint32_t>(channel_records_.size()));
     put(rec, std::uint32_t{0});  // attachments
-    put(rec, std::uint32_t{0});  // metadata
+    put(rec, static_cast<std::uint32_t>(metadata_.size()));
     put(rec, static_cast<std::uint32_t>(chunks_.size()));
     put(rec, start_time_);
     put(rec, end_time_);
@@ -310,6 +328,15 @@ void McapWriter::finish() {
       put(rec, channel_message_counts_[c]);
     }
     record(Op::kStatistics, rec);
+  });
+  group(Op::kMetadataIndex, [&] {
+    for (const auto& m : metadata_) {
+      rec.clear();
+      put(rec, m.offset);
+      put(rec, m.length);
+      put_string(rec, m.name);
+      record(Op::kMetadataIndex, rec);
+    }
   });
   group(Op::kChunkIndex, [&] {
     const std::string_view compression = compression_name(options_.compression);

@@ -6,14 +6,17 @@ EstimationStage::EstimationStage(estimation::EstimationPipeline& pipeline, Wirin
                                  const LaserScan& scan_prototype, TimeNs snapshot_period)
     : pipeline_(pipeline), wiring_(wiring), scan_(scan_prototype), snapshot_period_(snapshot_period) {}
 
-void EstimationStage::tick(TimeNs /*now*/) {
+void EstimationStage::tick(TimeNs now) {
+  if (tap_) tap_->begin_tick(now);
   // Odometry and fixes first so that a scan is folded at the newest pose.
   while (wiring_.wheel_states.pop(wheel_)) {
     ++stats_.wheel_states;
+    if (tap_) tap_->on_wheel_state(wheel_);
     if (!pipeline_.on_wheel_state(wheel_)) ++stats_.rejected_wheel_states;
   }
   while (wiring_.fixes.pop(fix_)) {
     ++stats_.fixes;
+    if (tap_) tap_->on_fix(fix_);
     if (!pipeline_.on_fix(fix_)) ++stats_.rejected_fixes;
   }
   // Depth points mark the costmap before the scans of this tick are folded; they
@@ -29,6 +32,7 @@ void EstimationStage::tick(TimeNs /*now*/) {
   TimeNs newest = 0;
   while (wiring_.scans.pop(scan_)) {
     ++stats_.scans;
+    if (tap_) tap_->on_scan(scan_);
     if (pipeline_.on_scan(scan_)) {
       folded = true;
       newest = scan_.stamp;

@@ -48,6 +48,8 @@ void PlannerStage::publish(TimeNs now, const Twist2& cmd, planning::PlanStatus s
   out.twist = cmd;
   out.cycle = stats_.cycles;
   wiring_.command.publish();
+  last_cmd_ = out;
+  last_status_ = status;
   hash_.add(static_cast<std::uint64_t>(stats_.cycles));
   hash_.add(static_cast<std::uint64_t>(now));
   hash_.add(cmd.v);
@@ -73,6 +75,7 @@ void PlannerStage::advance_goal(TimeNs now) {
 void PlannerStage::tick(TimeNs now) {
   const TimeNs t0 = monotonic_now();
   ++stats_.cycles;
+  planned_ = false;
   // In the safe state the planner keeps its rhythm (the watchdog sees a live
   // loop) and commands zero; whether the run ends is the controller's choice.
   if (outcome() != Outcome::Running || wiring_.safety.latched()) {
@@ -85,6 +88,7 @@ void PlannerStage::tick(TimeNs now) {
       publish(now, {}, planning::PlanStatus::Stopped);
     } else {
       last_ = planner_.plan(world, now);
+      planned_ = true;
       if (last_.status == planning::PlanStatus::Rotating || last_.status == planning::PlanStatus::Stopped) {
         ++stats_.fallback_cycles;
       }

@@ -12,6 +12,8 @@ struct CliOptions {
   std::optional<std::uint64_t> seed;
   std::optional<double> duration_s;
   std::string summary;      ///< JSON path; the PNG goes next to it
+  std::string log;          ///< --log FILE.mcap: record the run (README "Logs")
+  std::string replay;       ///< --replay FILE.mcap: replay a recorded run instead of running the simulator
   bool realtime = false;    ///< --realtime (threads, wall clock) vs --fast (deterministic, default)
   bool help = false;
   bool version = false;

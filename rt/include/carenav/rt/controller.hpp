@@ -4,6 +4,7 @@
 // their own threads against the monotonic clock, or under the deterministic
 // scheduler against a virtual clock.
 #include <atomic>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
@@ -24,6 +25,21 @@ struct RunOptions {
   std::function<void()> on_healthy;      ///< about once a second while the planner loop is healthy (watchdog)
   std::function<void(const std::string&)> on_status;  ///< a one-line status for the service manager
   std::function<void()> on_stopping;     ///< once: a stop was requested and shutdown begins
+  std::filesystem::path log_file;        ///< --log: the MCAP file to record (telemetry/run_log.hpp); empty = none
+};
+
+class EstimationStage;
+class PlannerStage;
+struct Wiring;
+
+/// What replay (replay.hpp) drives instead of the simulator: the stages after
+/// the HAL, on the virtual clock. Valid while the controller lives.
+struct ReplayParts {
+  Wiring& wiring;
+  EstimationStage& estimation;
+  PlannerStage& planner;
+  VirtualClock& clock;
+  TimeNs planner_period;
 };
 
 class Controller {
@@ -42,6 +58,8 @@ class Controller {
 
   const ControllerConfig& config() const { return cfg_; }
   const OccupancyGrid& map() const;
+  /// For replay only, instead of run(). Not real-time safe.
+  ReplayParts replay_parts();
 
  private:
   struct Parts;
@@ -49,6 +67,7 @@ class Controller {
   void run_threads(const RunOptions& options);
   RunResult collect(const RunOptions& options, double wall_s);
   bool check_end(TimeNs now);
+  void start_log(const RunOptions& options);
 
   ControllerConfig cfg_;
   std::unique_ptr<Parts> parts_;

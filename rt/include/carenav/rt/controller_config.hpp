@@ -24,6 +24,8 @@ struct RuntimeConfig {
   double physics_rate_hz = 100.0;      ///< simulator integration step
   double wheel_state_rate_hz = 100.0;  ///< encoder feedback rate
   double snapshot_rate_hz = 20.0;      ///< estimation → planner snapshots (at most the laser rate)
+  double log_grid_rate_hz = 1.0;       ///< --log: costmap, global path (and NF when it changed)
+  double log_truth_rate_hz = 10.0;     ///< --log: simulator truth (pose, people)
   int max_consecutive_overruns = 3;    ///< planner overruns in a row → safe stop
   double command_timeout_periods = 2.0;  ///< planner command older than this many periods → ramp to zero
   double stale_laser_periods = 3.0;      ///< laser older than this many scan periods → zero velocity

@@ -8,6 +8,7 @@
 #include "carenav/hal/sim/sim_world.hpp"
 #include "carenav/rt/stages/planner_stage.hpp"
 #include "carenav/rt/stages/sim_devices_stage.hpp"
+#include "carenav/rt/telemetry/log_summary.hpp"
 
 namespace carenav::rt {
 
@@ -59,6 +60,7 @@ struct RunResult {
   double safe_time_s = -1.0;     ///< controller time of the latch
   std::vector<DeviceReport> devices;
   SimRecording recording;        ///< ground truth for the picture
+  telemetry::LogSummary log;     ///< --log: what the MCAP file holds (file empty without --log)
   std::vector<Goal> goals;
   Pose2 start;
 };

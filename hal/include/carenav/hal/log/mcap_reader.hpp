@@ -39,6 +39,13 @@ struct McapChannelInfo {
   std::map<std::string, std::string> metadata;
 };
 
+/// A Metadata record (name and key/value map), in file order.
+struct McapMetadataInfo {
+  std::string name;
+  std::map<std::string, std::string> values;
+  std::uint64_t offset = 0;  ///< file offset of the record
+};
+
 /// One message as delivered by McapReader::read(); `data` and the pointers are
 /// valid during the callback only.
 struct McapMessageView {
@@ -109,6 +116,8 @@ class McapReader {
   /// Schemas and channels seen (data and summary sections), by id.
   const std::map<std::uint16_t, McapSchemaInfo>& schemas() const { return schemas_; }
   const std::map<std::uint16_t, McapChannelInfo>& channels() const { return channels_; }
+  /// Metadata records of the data section, in file order (read up to the damage, if any).
+  const std::vector<McapMetadataInfo>& metadata() const { return metadata_; }
   const McapChannelInfo* channel(std::uint16_t id) const;
   const McapSchemaInfo* schema(std::uint16_t id) const;
 
@@ -116,6 +125,7 @@ class McapReader {
   struct State;
   std::map<std::uint16_t, McapSchemaInfo> schemas_;
   std::map<std::uint16_t, McapChannelInfo> channels_;
+  std::vector<McapMetadataInfo> metadata_;
   McapReadReport report_;
   std::unique_ptr<State> state_;
 };

@@ -63,6 +63,11 @@ class McapWriter {
   std::uint16_t add_channel(std::uint16_t schema_id, std::string_view topic, std::string_view message_encoding,
                             const std::map<std::string, std::string>& metadata = {});
 
+  /// Writes a Metadata record (e.g. the run's configuration) to the data section,
+  /// outside any chunk, so it survives damage to later chunks; the summary indexes
+  /// it. Closes the chunk being filled first. Throws as add_schema.
+  void add_metadata(std::string_view name, const std::map<std::string, std::string>& metadata);
+
   /// Appends one message. Times are ns since the log's epoch and must be >= 0.
   /// Throws std::invalid_argument for an unknown channel or a negative time,
   /// std::runtime_error on a write or compression error.
@@ -111,6 +116,11 @@ class McapWriter {
   std::vector<std::vector<std::byte>> schema_records_;   ///< content of each Schema record, by id - 1
   std::vector<std::vector<std::byte>> channel_records_;  ///< content of each Channel record, by id - 1
   std::vector<std::uint64_t> channel_message_counts_;    ///< by channel id - 1
+  struct MetadataInfo {
+    std::uint64_t offset = 0, length = 0;
+    std::string name;
+  };
+  std::vector<MetadataInfo> metadata_;  ///< for the Metadata Index records
 
   // The chunk being filled.
   std::vector<std::byte> chunk_;       ///< uncompressed records

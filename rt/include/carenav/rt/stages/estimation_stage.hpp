@@ -11,6 +11,18 @@
 
 namespace carenav::rt {
 
+/// Sees every input the estimation stage consumes, in the order it consumes them
+/// (the log records them for replay). Called on the stage's thread; must be
+/// real-time safe.
+class EstimationTap {
+ public:
+  virtual ~EstimationTap() = default;
+  virtual void begin_tick(TimeNs now) = 0;
+  virtual void on_wheel_state(const WheelState&) {}
+  virtual void on_fix(const LocalisationFix&) {}
+  virtual void on_scan(const LaserScan&) {}
+};
+
 class EstimationStage final : public Stage {
  public:
   EstimationStage(estimation::EstimationPipeline& pipeline, Wiring& wiring, const LaserScan& scan_prototype,
@@ -24,6 +36,8 @@ class EstimationStage final : public Stage {
     std::uint64_t rejected_scans = 0, rejected_wheel_states = 0, rejected_fixes = 0;
   };
   const Stats& stats() const { return stats_; }
+  /// Optional observer of the consumed inputs (nullptr: none). Set before the run.
+  void set_tap(EstimationTap* tap) { tap_ = tap; }
 
  private:
   estimation::EstimationPipeline& pipeline_;
@@ -35,6 +49,7 @@ class EstimationStage final : public Stage {
   TimeNs last_published_scan_ = 0;
   bool published_ = false;
   Stats stats_;
+  EstimationTap* tap_ = nullptr;
 };
 
 }  // namespace carenav::rt

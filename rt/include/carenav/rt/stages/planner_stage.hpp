@@ -50,6 +50,11 @@ class PlannerStage final : public Stage {
   const Stats& stats() const { return stats_; }
   std::uint64_t command_hash() const { return hash_.value(); }
   const planning::PlanResult& last_result() const { return last_; }
+  /// The command of the last cycle as published, its status, and whether the
+  /// planner itself ran in that cycle (read on the planner's thread: the log tap).
+  const VelocityCommand& last_command() const { return last_cmd_; }
+  planning::PlanStatus last_status() const { return last_status_; }
+  bool planned_last_cycle() const { return planned_; }
   std::size_t goal_index() const { return goal_index_; }
   /// Requests the end of the mission (signal, duration): the next tick commands zero.
   void finish(Outcome o, TimeNs t);
@@ -68,6 +73,9 @@ class PlannerStage final : public Stage {
   Stats stats_;
   CommandHash hash_;
   planning::PlanResult last_{};
+  VelocityCommand last_cmd_{};
+  planning::PlanStatus last_status_ = planning::PlanStatus::Idle;
+  bool planned_ = false;
 };
 
 }  // namespace carenav::rt
