@@ -2,7 +2,9 @@
 // operator new is counted while a stage ticks, through the whole simulated run.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <map>
+#include <unistd.h>
 #include <string>
 
 #include "allocation_counter.hpp"
@@ -55,6 +57,35 @@ TEST(Allocation, NoHeapAllocationInAnyStageAfterStart) {
     EXPECT_GT(e.ticks, 0u) << name;
     EXPECT_EQ(e.allocations, 0u) << "stage '" << name << "' allocated " << e.allocations << " times in " << e.ticks
                                  << " ticks";
+  }
+}
+
+// With --log the stages also copy telemetry into preallocated queue slots, and
+// two taps run on their threads; they must not allocate either. The log writer
+// itself (formatting JSON, writing the file) is not real-time and is exempt.
+TEST(Allocation, NoHeapAllocationInAnyRealTimeStageWithLogging) {
+  rt::ControllerConfig cfg = rt::load_controller_config(std::string(CARENAV_SOURCE_DIR) + "/config/sim.yaml");
+  cfg.duration_s = 40.0;
+  rt::Controller controller(cfg);
+  const auto log = std::filesystem::temp_directory_path() / ("carenav-alloc-" + std::to_string(::getpid()) + ".mcap");
+  CountingObserver obs;
+  rt::RunOptions opts;
+  opts.observer = &obs;
+  opts.log_file = log;
+  const auto r = controller.run(opts);
+  std::filesystem::remove(log);
+  ASSERT_GT(r.planner_cycles, 300u);
+  ASSERT_GT(r.log.messages, 1000u);
+  EXPECT_EQ(r.log.telemetry_drops, 0u);
+  for (const char* required : {"estimation", "planner", "planner-telemetry", "truth-telemetry", "log-writer"}) {
+    ASSERT_EQ(obs.per_stage_.count(required), 1u) << required;
+  }
+  EXPECT_GT(obs.per_stage_["log-writer"].allocations, 0u) << "the hook must see the writer's allocations";
+  for (const auto& [name, e] : obs.per_stage_) {
+    if (name == "log-writer") continue;
+    EXPECT_GT(e.ticks, 0u) << name;
+    EXPECT_EQ(e.allocations, 0u) << "stage '" << name << "' allocated " << e.allocations << " times in " << e.ticks
+                                 << " ticks with logging on";
   }
 }
 

@@ -70,8 +70,12 @@ TEST_F(LogReplay, RunReportsItsLog) {
   std::uint64_t sum = 0;
   for (const auto& c : l.channels) {
     sum += c.message_count;
-    if (c.topic == "/cmd_vel") EXPECT_EQ(c.message_count, result_->planner_cycles);
-    if (c.topic == "/map" || c.topic == "/outcome") EXPECT_EQ(c.message_count, 1u) << c.topic;
+    if (c.topic == "/cmd_vel") {
+      EXPECT_EQ(c.message_count, result_->planner_cycles);
+    }
+    if (c.topic == "/map" || c.topic == "/outcome") {
+      EXPECT_EQ(c.message_count, 1u) << c.topic;
+    }
     if (c.topic == "/scan" || c.topic == "/input/scan" || c.topic == "/tf" || c.topic == "/events") {
       EXPECT_GT(c.message_count, 0u) << c.topic;
     }

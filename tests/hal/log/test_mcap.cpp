@@ -145,6 +145,33 @@ TEST(McapWriter, EmptyLogIsValid) {
   EXPECT_EQ(reader.channels().size(), 1u);
 }
 
+TEST(McapWriter, MetadataIsWrittenAndSurvivesLaterDamage) {
+  const TempDir tmp;
+  const auto path = tmp.path / "meta.mcap";
+  McapWriter w;
+  w.open(path);
+  const auto ch = w.add_channel(0, "/x", "json");
+  w.add_metadata("carenav.config", {{"yaml", "seed: 3\nmap: a.yaml\n"}, {"seed", "3"}});
+  for (std::uint32_t i = 0; i < 50; ++i) w.write(ch, i, i * 10, i * 10, std::string(100, 'a'));
+  w.close();
+  McapReader reader;
+  reader.read(path, nullptr);
+  EXPECT_TRUE(reader.report().ok()) << reader.report().describe(path);
+  ASSERT_EQ(reader.metadata().size(), 1u);
+  EXPECT_EQ(reader.metadata()[0].name, "carenav.config");
+  EXPECT_EQ(reader.metadata()[0].values.at("yaml"), "seed: 3\nmap: a.yaml\n");
+  EXPECT_EQ(reader.metadata()[0].values.at("seed"), "3");
+  // Cut the file inside the chunk that follows: the metadata before it is still read.
+  const std::string bytes = slurp(path);
+  const auto cut = tmp.path / "cut.mcap";
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, reader.metadata()[0].offset + 200);
+  McapReader r2;
+  r2.read(cut, nullptr);
+  EXPECT_FALSE(r2.report().ok());
+  ASSERT_EQ(r2.metadata().size(), 1u);
+  EXPECT_EQ(r2.metadata()[0].values.at("seed"), "3");
+}
+
 TEST(McapWriter, MisuseIsReported) {
   const TempDir tmp;
   const auto& dir = tmp.path;
