@@ -15,6 +15,7 @@
 #include "carenav/rt/controller.hpp"
 #include "carenav/rt/replay.hpp"
 #include "carenav/rt/telemetry/log_codec.hpp"
+#include "carenav/rt/telemetry/run_log.hpp"
 #include "scenario_util.hpp"
 
 namespace carenav {
@@ -197,6 +198,45 @@ TEST(LogReplayErrors, MissingAndGarbageFiles) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("holds no configuration"), std::string::npos) << e.what();
   }
+}
+
+// A writer that falls behind: the producers never block, the oldest records are
+// dropped and counted, and the log says so in /events and in its summary.
+TEST(RunLogQueues, AWriterThatFallsBehindDropsWithACounter) {
+  testing::TempDir dir("log-drops");
+  LaserScan scan;
+  scan.ranges.assign(10, 1.0f);
+  estimation::LocalCostmap costmap;
+  costmap.geometry.width = costmap.geometry.height = 4;
+  costmap.cost.assign(16, 0);
+  GridGeometry nf;
+  nf.width = nf.height = 4;
+  rt::telemetry::TelemetryQueues q(scan, costmap, nf);
+  rt::telemetry::RunLog log(dir.path() / "drops.mcap", {}, q, {});
+  rt::telemetry::PlannerRecord r;
+  const std::size_t pushed = 3 * decltype(q.planner)::capacity();
+  for (std::size_t i = 0; i < pushed; ++i) {
+    r.stamp = static_cast<TimeNs>(i) * 100'000'000;
+    r.cycle = i + 1;
+    q.planner.push(r);  // nobody drains: must not block
+  }
+  log.drain(r.stamp);
+  log.finish("timeout", r.stamp);
+  const auto& s = log.summary();
+  EXPECT_EQ(s.telemetry_drops, pushed - decltype(q.planner)::capacity());
+  std::uint64_t cmds = 0;
+  for (const auto& c : s.channels) {
+    if (c.topic == "/cmd_vel") cmds = c.message_count;
+  }
+  EXPECT_EQ(cmds, decltype(q.planner)::capacity());  // the newest ones
+  bool event = false;
+  hal::McapReader reader;
+  reader.read(dir.path() / "drops.mcap", [&](const hal::McapMessageView& m) {
+    const std::string text(reinterpret_cast<const char*>(m.data.data()), m.data.size());
+    if (m.channel->topic == "/events" && text.find("log telemetry drops: 128") != std::string::npos) event = true;
+  });
+  EXPECT_TRUE(reader.report().ok()) << reader.report().describe(dir.path() / "drops.mcap");
+  EXPECT_TRUE(event) << "no drop event in /events";
 }
 
 TEST(LogCodec, InputsRoundTripBitExact) {
