@@ -25,6 +25,21 @@ TEST(Cli, ParsesAllOptions) {
   EXPECT_TRUE(o->quiet);
 }
 
+TEST(Cli, ParsesLogAndReplay) {
+  std::string err;
+  auto o = rt::parse_cli({"--config", "a.yaml", "--log", "run.mcap"}, err);
+  ASSERT_TRUE(o) << err;
+  EXPECT_EQ(o->log, "run.mcap");
+  o = rt::parse_cli({"--replay", "run.mcap"}, err);  // no --config needed: the log holds it
+  ASSERT_TRUE(o) << err;
+  EXPECT_EQ(o->replay, "run.mcap");
+  EXPECT_TRUE(o->config.empty());
+  EXPECT_FALSE(rt::parse_cli({"--replay", "run.mcap", "--log", "b.mcap"}, err));
+  EXPECT_EQ(err, "--replay cannot be combined with --log or --realtime");
+  EXPECT_FALSE(rt::parse_cli({"--config", "a.yaml", "--log"}, err));
+  EXPECT_EQ(err, "--log needs a value");
+}
+
 TEST(Cli, LastPacingFlagWins) {
   std::string err;
   const auto o = rt::parse_cli({"--config", "a.yaml", "--realtime", "--fast"}, err);
