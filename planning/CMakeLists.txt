@@ -31,6 +31,8 @@ carenav_module(planning
     src/critics/heading_critic.cpp
     src/critics/clearance_critic.cpp
     src/critics/oscillation_critic.cpp
+    src/critics/moving_obstacle_critic.cpp
     src/dwa_config.cpp
     src/dwa.cpp
+    src/planner_registry.cpp
   PUBLIC_DEPS carenav::core ${CARENAV_PLANNING_ESTIMATION})

@@ -11,6 +11,7 @@
 #include "carenav/planning/critics/nf_progress_critic.hpp"
 #include "carenav/planning/critics/oscillation_critic.hpp"
 #include "carenav/planning/critics/speed_critic.hpp"
+#include "carenav/planning/planner_registry.hpp"
 
 namespace carenav::planning {
 namespace {
@@ -56,6 +57,12 @@ const char* to_string(PlanStatus s) {
 void PlannerConfig::validate(Validator& v) const {
   v.nested("global", global);
   v.nested("dwa", dwa);
+  v.check(find_planner_variant(variant) != nullptr, "variant", variant, "must be one of: " + planner_variant_names());
+  v.nested("moving_obstacles", moving_obstacles);
+  if (std::isfinite(moving_obstacles.horizon_s) && std::isfinite(dwa.horizon_s)) {
+    v.check(moving_obstacles.horizon_s <= dwa.horizon_s + 1e-9, "moving_obstacles.horizon_s", moving_obstacles.horizon_s,
+            "must be <= dwa.horizon_s (" + std::to_string(dwa.horizon_s) + " s): only the rolled-out poses can be checked");
+  }
   Validator fv;
   validate_footprint(footprint, fv);
   v.nested("footprint", FootprintField{footprint});
@@ -73,6 +80,7 @@ Planner::Planner(const OccupancyGrid& static_map, const PlannerConfig& cfg)
       checker_(cfg.footprint, 0.5 * static_map.geometry.resolution),
       batch_(cfg.dwa.nv * cfg.dwa.nw, cfg.dwa.steps(), cfg.dwa.dt_s),
       unit_arcs_(cfg.dwa.nw, cfg.dwa.steps(), cfg.dwa.dt_s),
+      rotation_(1, cfg.dwa.steps(), cfg.dwa.dt_s),
       v_samples_(static_cast<std::size_t>(cfg.dwa.nv)),
       w_samples_(static_cast<std::size_t>(cfg.dwa.nw)),
       progress_(cfg.dwa.stuck_distance, from_seconds(cfg.dwa.stuck_time_s)),
@@ -86,6 +94,7 @@ Planner::Planner(const OccupancyGrid& static_map, const PlannerConfig& cfg)
   add_critic(std::make_unique<HeadingCritic>(d.weight_heading));
   add_critic(std::make_unique<ClearanceCritic>(d.weight_clearance, d.clearance_saturation));
   add_critic(std::make_unique<OscillationCritic>(d.weight_oscillation, d.oscillation_v_epsilon, d.oscillation_w_epsilon));
+  find_planner_variant(cfg_.variant)->configure(*this, cfg_);  // validated above
 }
 
 Critic& Planner::add_critic(std::unique_ptr<Critic> critic) {
@@ -192,6 +201,14 @@ void Planner::rollout(const Pose2& X, const ObstacleView& obs) {
   }
 }
 
+int Planner::apply_constraints(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<std::uint8_t> valid) {
+  int rejected = 0;
+  for (std::size_t c = 0; c < critics_.size(); ++c) {
+    if (critics_[c].enabled()) rejected += critics_[c].reject(batch, ctx, valid);
+  }
+  return rejected;
+}
+
 int Planner::score(const CriticContext& ctx) {
   const int n = batch_.count;
   const auto un = static_cast<std::size_t>(n);
@@ -215,14 +232,21 @@ int Planner::score(const CriticContext& ctx) {
   return best;
 }
 
-bool Planner::rotation_is_free(const Pose2& X, double yaw_error, const ObstacleView& obs) const {
+bool Planner::rotation_is_free(const Pose2& X, double yaw_error, double w, const ObstacleView& obs,
+                               const CriticContext& ctx) {
   double c = 0.0;
-  if (checker_.is_disc()) return !checker_.collides(X.x, X.y, X.yaw, obs, c);
-  const int n = std::max(1, static_cast<int>(std::ceil(std::abs(yaw_error) / 0.1)));
-  for (int j = 0; j <= n; ++j) {
-    if (checker_.collides(X.x, X.y, X.yaw + yaw_error * j / n, obs, c)) return false;
+  if (checker_.is_disc()) {
+    if (checker_.collides(X.x, X.y, X.yaw, obs, c)) return false;
+  } else {
+    const int n = std::max(1, static_cast<int>(std::ceil(std::abs(yaw_error) / 0.1)));
+    for (int j = 0; j <= n; ++j) {
+      if (checker_.collides(X.x, X.y, X.yaw + yaw_error * j / n, obs, c)) return false;
+    }
   }
-  return true;
+  // The same constraints as every trajectory (a (0, ω) command is in the window
+  // whenever v can reach 0, and would have been rejected there).
+  rotation_.set_arc(0, X, 0.0, w);
+  return apply_constraints(rotation_, ctx, rotation_.valid) == 0;
 }
 
 void Planner::remember(const Twist2& cmd, TimeNs now) {
@@ -318,7 +342,9 @@ PlanResult Planner::plan(const estimation::WorldSnapshot& world, TimeNs now) {
   const double lead = std::clamp(to_seconds(now - world.stamp), 0.0, 0.25) + cfg_.dwa.actuation_latency_s;
   const Pose2 X0 = lead > 0.0 ? integrate_twist(X, vel, lead) : X;
   rollout(X0, obs);
-  const CriticContext ctx = context(world, X0, vel, gs, now);
+  CriticContext ctx = context(world, X0, vel, gs, now);
+  ctx.rollout_start = world.stamp + from_seconds(lead);
+  r.rejected_by_critics = apply_constraints(batch_, ctx, batch_.valid);
   const int best = score(ctx);
 
   int valid = 0;
@@ -332,10 +358,15 @@ PlanResult Planner::plan(const estimation::WorldSnapshot& world, TimeNs now) {
     r.status = PlanStatus::Ok;
   } else {
     const double err = wrap_angle(ctx.heading_to_local_goal - X.yaw);
-    if (std::abs(err) > cfg_.dwa.rotate_tolerance && rotation_is_free(X, err, obs)) {
-      // Fastest rate from which the rotation can still brake at acc_w before the heading.
-      const double rate = std::min(cfg_.dwa.w_max, std::sqrt(2.0 * cfg_.dwa.acc_w * std::abs(err)));
-      r.cmd = {0.0, std::clamp(std::copysign(rate, err), window_.w_lo, window_.w_hi)};
+    // Fastest rate from which the rotation can still brake at acc_w before the heading.
+    const double rate = std::min(cfg_.dwa.w_max, std::sqrt(2.0 * cfg_.dwa.acc_w * std::abs(err)));
+    const double w = std::clamp(std::copysign(rate, err), window_.w_lo, window_.w_hi);
+    // The rotation starts from the measured pose, at the snapshot's time.
+    CriticContext rctx = ctx;
+    rctx.X_map_base = X;
+    rctx.rollout_start = world.stamp;
+    if (std::abs(err) > cfg_.dwa.rotate_tolerance && rotation_is_free(X, err, w, obs, rctx)) {
+      r.cmd = {0.0, w};
       r.status = PlanStatus::Rotating;
     } else {
       r.cmd = {};

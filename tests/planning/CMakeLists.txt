@@ -6,6 +6,8 @@ carenav_test(test_planning
     test_global_planner.cpp
     test_footprint_checker.cpp
     test_critics.cpp
+    test_moving_obstacle_critic.cpp
+    test_planner_registry.cpp
     test_dwa.cpp
     test_planner_config.cpp
   LIBS carenav::planning

@@ -17,9 +17,12 @@ struct WorldSnapshot {
   PoseCovariance pose_cov = PoseCovariance::Identity();
   Twist2 velocity;             ///< base frame, from wheel odometry
   LocalCostmap costmap;
-  /// People known to the controller (simulator truth in `oracle` perception);
-  /// capacity reserved at start-up, size() ≤ capacity.
+  /// People known to the controller, as of people_stamp: in `oracle` perception the
+  /// simulator's people with noise (EstimationPipeline::on_people); in `pipeline`
+  /// perception empty until the people tracker lands, which fills this same field.
+  /// Capacity reserved at start-up (max_people), size() ≤ capacity.
   std::vector<PersonEstimate> people;
+  TimeNs people_stamp = 0;     ///< time the people's positions and velocities refer to
 };
 
 }  // namespace carenav::estimation

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -22,6 +23,7 @@
 #include "carenav/planning/dynamic_window.hpp"
 #include "carenav/planning/footprint_checker.hpp"
 #include "carenav/planning/global_planner.hpp"
+#include "carenav/planning/critics/moving_obstacle_critic.hpp"
 #include "carenav/planning/progress_checker.hpp"
 #include "carenav/planning/trajectory_batch.hpp"
 
@@ -31,6 +33,11 @@ struct PlannerConfig {
   GlobalPlannerConfig global;
   DwaConfig dwa;
   Footprint footprint;
+  /// Local planner variant by name (planner_registry.hpp): "gdwa" (people only as
+  /// costmap obstacles) or "gdwa-mo" (also rejects trajectories that meet people
+  /// predicted at constant velocity).
+  std::string variant = "gdwa";
+  MovingObstaclesConfig moving_obstacles;  ///< used by variants that need people (gdwa-mo)
 
   /// Also checks global.nf.robot_radius ≥ the footprint's inscribed radius (a global path
   /// the robot cannot fit through would leave the DWA nothing valid).
@@ -62,13 +69,15 @@ struct PlanResult {
   // --- additions ---
   bool stuck = false;              ///< progress checker verdict (status is Stuck when it overrides Ok/Rotating/Stopped)
   bool replanned = false;          ///< the global planner replanned with the costmap overlay this cycle
+  int rejected_by_critics = 0;     ///< trajectories free of obstacles that a constraint critic rejected (e.g. moving people)
 };
 
 class Planner {
  public:
   /// Validates the config (ConfigError naming key, value and rule), builds the NF and
   /// allocates everything, including the built-in critics "nf_progress", "speed",
-  /// "heading", "clearance" and "oscillation". Not real-time safe.
+  /// "heading", "clearance" and "oscillation", then lets cfg.variant add its own
+  /// (planner_registry.hpp). Not real-time safe.
   Planner(const OccupancyGrid& static_map, const PlannerConfig& cfg);
 
   /// New goal (resets goal-reached, the progress checker and the oscillation history).
@@ -102,7 +111,12 @@ class Planner {
  private:
   void rollout(const Pose2& X_map_base, const ObstacleView& obs);
   int score(const CriticContext& ctx);
-  bool rotation_is_free(const Pose2& X_map_base, double yaw_error, const ObstacleView& obs) const;
+  /// Runs every enabled critic's reject() on `batch`; returns the trajectories rejected.
+  int apply_constraints(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<std::uint8_t> valid);
+  /// The in-place rotation toward the path at rate w clears the obstacles and every
+  /// constraint critic (a person predicted to reach the robot forbids turning).
+  bool rotation_is_free(const Pose2& X_map_base, double yaw_error, double w, const ObstacleView& obs,
+                        const CriticContext& ctx);
   void remember(const Twist2& cmd, TimeNs now);
   CriticContext context(const estimation::WorldSnapshot& world, const Pose2& X, const Twist2& velocity,
                         const GlobalPlanner::Status& gs, TimeNs now) const;
@@ -112,6 +126,7 @@ class Planner {
   FootprintChecker checker_;
   TrajectoryBatch batch_;
   TrajectoryBatch unit_arcs_;  // one 1 m/s arc per ω sample, from the origin at the robot's yaw
+  TrajectoryBatch rotation_;   // the fallback's rotation in place, checked by the constraint critics
   CriticRegistry critics_;
   std::vector<double> raw_costs_;  // critics × count
   std::vector<double> v_samples_;

@@ -1,6 +1,9 @@
 #pragma once
 // DWA critics (DESIGN §4.2): small objects with a name, a weight and an enable flag that
-// score a whole trajectory batch at once (one virtual call per critic per cycle).
+// score a whole trajectory batch at once (one virtual call per critic per cycle). A
+// critic may also be a hard constraint (reject()): it then removes trajectories from
+// the choice instead of, or besides, scoring them.
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -33,6 +36,10 @@ struct CriticContext {
   int recent_w_sign = 0;                ///< same for ω
   double footprint_inscribed_radius = 0.0;  ///< m
   TimeNs now = 0;
+  /// Time of the batch's start pose (X_map_base): pose k of a trajectory is at
+  /// rollout_start + (k+1)·dt. The planner rolls out from where the robot will be
+  /// when the command takes effect, so this is later than `now`.
+  TimeNs rollout_start = 0;
 };
 
 class Critic {
@@ -46,6 +53,16 @@ class Critic {
   /// says otherwise) of every valid trajectory i into cost[i]; cost.size() == batch.count.
   /// Entries of invalid trajectories are left as they are. Real-time safe.
   virtual void score(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<double> cost) const = 0;
+
+  /// Hard constraint: clears valid[i] (the batch's validity flags, valid.size() ==
+  /// batch.count) of each valid trajectory this critic forbids, and returns how many
+  /// it cleared. The planner calls it for every enabled critic, whatever its weight,
+  /// before any critic scores, so a forbidden trajectory can never be chosen. The
+  /// default forbids nothing. Not const: a constraint may keep counters and scratch.
+  /// Real-time safe in every override.
+  virtual int reject(const TrajectoryBatch& /*batch*/, const CriticContext& /*ctx*/, std::span<std::uint8_t> /*valid*/) {
+    return 0;
+  }
 
   const std::string& name() const { return name_; }
   double weight() const { return weight_; }
