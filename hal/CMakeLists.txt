@@ -8,6 +8,7 @@ carenav_module(hal
     src/sim/grid_raycaster.cpp
     src/sim/laser_model.cpp
     src/sim/person.cpp
+    src/sim/people_oracle.cpp
     src/sim/replay.cpp
     src/sim/robot_model.cpp
     src/sim/sim_world.cpp

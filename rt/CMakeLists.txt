@@ -15,6 +15,7 @@ set(RT_CONTROLLER_SOURCES
   src/yaml_reader.cpp
   src/config_loader.cpp
   src/controller_config.cpp
+  src/perception_config.cpp
   src/stages/sim_devices_stage.cpp
   src/stages/estimation_stage.cpp
   src/stages/planner_stage.cpp

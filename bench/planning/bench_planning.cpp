@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <span>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "carenav/planning/astar.hpp"
 #include "carenav/planning/critics/clearance_critic.hpp"
 #include "carenav/planning/critics/heading_critic.hpp"
+#include "carenav/planning/critics/moving_obstacle_critic.hpp"
 #include "carenav/planning/critics/nf_progress_critic.hpp"
 #include "carenav/planning/critics/oscillation_critic.hpp"
 #include "carenav/planning/critics/speed_critic.hpp"
@@ -248,6 +250,44 @@ BENCHMARK(BM_CriticSpeed);
 BENCHMARK(BM_CriticHeading);
 BENCHMARK(BM_CriticClearance);
 BENCHMARK(BM_CriticOscillation);
+
+/// n people scattered within 5 m of (10, 10), walking at up to 1.4 m/s in any direction.
+std::vector<PersonEstimate> random_people(int n, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<PersonEstimate> people(static_cast<std::size_t>(n));
+  for (auto& p : people) {
+    p.p_map = {10.0 + rng.uniform(-5.0, 5.0), 10.0 + rng.uniform(-5.0, 5.0)};
+    const double a = rng.uniform(-3.14159, 3.14159), v = rng.uniform(0.0, 1.4);
+    p.v_map = {v * std::cos(a), v * std::sin(a)};
+    p.cov = Eigen::Matrix4d::Identity() * 0.01;
+    p.radius = 0.25;
+  }
+  return people;
+}
+
+// GDWA+MO's constraint on the planner's batch (15 × 21 commands × 30 steps) with
+// state.range(0) people; the validity flags are reset each iteration (315 bytes).
+void BM_CriticMovingObstacles(benchmark::State& state) {
+  TrajectoryBatch b(315, 30, 0.1);
+  for (int i = 0; i < 315; ++i) b.set_arc(i, {10.0, 10.0, 0.0}, 0.8 * (i / 21) / 14.0, -1.2 + 0.12 * (i % 21));
+  estimation::WorldSnapshot w;
+  w.people = random_people(static_cast<int>(state.range(0)), 11);
+  CriticContext ctx;
+  ctx.world = &w;
+  ctx.X_map_base = {10.0, 10.0, 0.0};
+  MovingObstacleCritic critic(MovingObstaclesConfig{}, 0.4, 30);
+  const std::vector<std::uint8_t> all_valid(315, 1);
+  int rejected = 0;
+  for (auto _ : state) {
+    std::copy(all_valid.begin(), all_valid.end(), b.valid.begin());
+    rejected = critic.reject(b, ctx, b.valid);
+    benchmark::DoNotOptimize(b.valid.data());
+  }
+  state.counters["rejected"] = rejected;
+  state.counters["people_checked"] =
+      static_cast<double>(critic.stats().people_checked) / static_cast<double>(critic.stats().calls);
+}
+BENCHMARK(BM_CriticMovingObstacles)->Arg(0)->Arg(10)->Arg(30)->Arg(100)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace carenav::planning

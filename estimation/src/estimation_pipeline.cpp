@@ -28,7 +28,24 @@ const EstimationConfig& validated(const EstimationConfig& c) {
 }  // namespace
 
 EstimationPipeline::EstimationPipeline(const EstimationConfig& config)
-    : config_(validated(config)), pose_(config_.pose, config_.odometry), obstacles_(config_.costmap) {}
+    : config_(validated(config)), pose_(config_.pose, config_.odometry), obstacles_(config_.costmap) {
+  people_.reserve(static_cast<std::size_t>(config_.max_people));
+}
+
+bool EstimationPipeline::on_people(const PeopleObservation& obs) {
+  if (have_people_ && obs.stamp < people_stamp_) {
+    ++stats_.people_rejected_stamp;
+    return false;
+  }
+  const auto seen = obs.observed();
+  const std::size_t n = std::min(seen.size(), people_.capacity());
+  stats_.people_truncated += seen.size() - n;
+  people_.assign(seen.begin(), seen.begin() + static_cast<std::ptrdiff_t>(n));  // within capacity: no allocation
+  people_stamp_ = obs.stamp;
+  have_people_ = true;
+  ++stats_.people_observations;
+  return true;
+}
 
 void EstimationPipeline::set_initial_pose(const Pose2& X_map_base) { pose_.set_initial_pose(X_map_base); }
 
@@ -89,6 +106,8 @@ void EstimationPipeline::snapshot(WorldSnapshot& out) {
   out.pose_cov = pose_.covariance();
   out.velocity = pose_.velocity();
   obstacles_.copy_to(out.costmap);
+  out.people.assign(people_.begin(), people_.end());
+  out.people_stamp = people_stamp_;
 }
 
 WorldSnapshot EstimationPipeline::make_snapshot_prototype() const {

@@ -204,6 +204,27 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     d.get("rotate_tolerance", c.rotate_tolerance);
     d.finish();
   }
+  m.get("variant", p.variant);
+  {
+    YamlMap o = m.child("moving_obstacles");
+    auto& c = p.moving_obstacles;
+    o.get("margin", c.margin);
+    o.get("horizon_s", c.horizon_s);
+    o.get("max_age_s", c.max_age_s);
+    o.get("max_position_sigma", c.max_position_sigma);
+    o.get("max_velocity_sigma", c.max_velocity_sigma);
+    o.finish();
+  }
+  m.finish();
+}
+
+void read_perception(YamlMap m, PerceptionConfig& p) {
+  m.get("mode", p.mode);
+  m.get("people_rate_hz", p.people_rate_hz);
+  m.get("sigma_xy", p.oracle.sigma_xy);
+  m.get("sigma_v", p.oracle.sigma_v);
+  m.get("range", p.oracle.range);
+  m.get("dropout_probability", p.oracle.dropout_probability);
   m.finish();
 }
 
@@ -378,6 +399,7 @@ ControllerConfig load_controller_config(const std::filesystem::path& file) {
   read_runtime(m.child("runtime"), c.runtime);
   read_drives(m.child("drives"), c.drives);
   read_sensors(m.child("sensors"), c.sensors);
+  read_perception(m.child("perception"), c.perception);
   m.finish();
 
   propagate_shared(c);

@@ -126,7 +126,14 @@ Controller::Controller(const ControllerConfig& cfg) : cfg_(cfg) {
   dev.wheel_period = hz_to_period(rtc.wheel_state_rate_hz);
   dev.fix_period = hz_to_period(cfg_.world.localisation.rate_hz);
   dev.emit_laser = !cfg_.sensors.laser.is_scip();
-  p.device_period = gcd_period({dev.laser_period, dev.wheel_period, dev.fix_period, hz_to_period(rtc.physics_rate_hz)});
+  if (cfg_.perception.is_oracle()) {
+    dev.people_period = hz_to_period(cfg_.perception.people_rate_hz);
+    dev.people_oracle = cfg_.perception.oracle;
+    dev.max_people = static_cast<std::size_t>(cfg_.estimation.max_people);
+    dev.people_seed = cfg_.seed;
+  }
+  p.device_period = gcd_period({dev.laser_period, dev.wheel_period, dev.fix_period, hz_to_period(rtc.physics_rate_hz),
+                                dev.people_period > 0 ? dev.people_period : dev.laser_period});
   const auto& dr = cfg_.drives;
   if (dr.backend == "can") {
     p.can_client = std::make_unique<hal::can::Cia402Client>(dr.can);

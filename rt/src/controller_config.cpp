@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "carenav/planning/planner_registry.hpp"
+
 namespace carenav::rt {
 
 void DriveFaultEvent::validate(Validator& v) const {
@@ -78,6 +80,11 @@ void ControllerConfig::validate(Validator& v) const {
   v.nested("runtime", runtime);
   v.nested("drives", drives);
   v.nested("sensors", sensors);
+  v.nested("perception", perception);
+  if (const auto* pv = planning::find_planner_variant(planner.variant); pv && pv->needs_people) {
+    v.check(perception.provides_people(), "planner.variant", planner.variant,
+            std::string(PerceptionConfig::kNoPeopleReason) + " (perception.mode is " + perception.mode + ")");
+  }
   if (sensors.laser.is_scip()) {
     v.check(estimation.costmap.max_beams >= sensors.laser.expected_beams, "sensors.laser.expected_beams",
             sensors.laser.expected_beams, "must be <= estimation.costmap.max_beams");

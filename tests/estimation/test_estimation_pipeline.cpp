@@ -155,10 +155,14 @@ TEST(EstimationPipeline, SnapshotFillsTheCallersBuffersWithoutAllocating) {
   WorldSnapshot snap = p.make_snapshot_prototype();
   EXPECT_EQ(snap.people.capacity(), 64u);
   EXPECT_EQ(snap.costmap.cost.size(), 160u * 160u);
-  snap.people.push_back(PersonEstimate{});
-  snap.people[0].id = 7;
+  PeopleObservation seen(64);
+  seen.stamp = from_seconds(1.9);
+  seen.count = 1;
+  seen.people[0].id = 7;
+  ASSERT_TRUE(p.on_people(seen));
   const auto* cost = snap.costmap.cost.data();
   const auto* dist = snap.costmap.distance.data();
+  snap.people.push_back(PersonEstimate{});  // so that data() is the reserved buffer
   const auto* people = snap.people.data();
 
   p.set_initial_pose({0.3, 0.1, 0.2});
@@ -177,8 +181,9 @@ TEST(EstimationPipeline, SnapshotFillsTheCallersBuffersWithoutAllocating) {
   EXPECT_EQ(snap.costmap.cost.data(), cost);
   EXPECT_EQ(snap.costmap.distance.data(), dist);
   EXPECT_EQ(snap.people.data(), people);
-  ASSERT_EQ(snap.people.size(), 1u);  // left as the caller set it
+  ASSERT_EQ(snap.people.size(), 1u);  // the newest people observation
   EXPECT_EQ(snap.people[0].id, 7u);
+  EXPECT_EQ(snap.people_stamp, from_seconds(1.9));
   EXPECT_TRUE(snap.pose_valid);
   EXPECT_EQ(snap.laser_stamp, from_seconds(2.0));
   EXPECT_EQ(snap.stamp, from_seconds(2.0));
@@ -229,6 +234,55 @@ TEST(EstimationConfig, ValidationNamesNestedKeys) {
   Validator v;
   EstimationConfig{}.validate(v);
   EXPECT_TRUE(v.ok());
+}
+
+TEST(EstimationPipeline, PeopleObservationsReachTheSnapshotNewestFirstAndAreBounded) {
+  EstimationConfig c = config();
+  c.max_people = 3;
+  EstimationPipeline p(c);
+  WorldSnapshot snap = p.make_snapshot_prototype();
+  p.snapshot(snap);
+  EXPECT_TRUE(snap.people.empty());  // pipeline perception: no people until the tracker lands
+  EXPECT_EQ(snap.people_stamp, 0);
+
+  PeopleObservation o(5);
+  o.count = 5;  // more than max_people
+  for (std::uint32_t i = 0; i < 5; ++i) {
+    o.people[i].id = i + 1;
+    o.people[i].p_map = {1.0 * i, 2.0};
+    o.people[i].v_map = {0.5, 0.0};
+  }
+  o.stamp = from_seconds(3.0);
+  const std::uint64_t before = carenav::testing::thread_allocations();
+  ASSERT_TRUE(p.on_people(o));
+  p.snapshot(snap);
+  EXPECT_EQ(carenav::testing::thread_allocations(), before) << "on_people / snapshot allocated";
+  ASSERT_EQ(snap.people.size(), 3u);
+  EXPECT_EQ(snap.people[2].id, 3u);
+  EXPECT_EQ(snap.people[2].p_map.x(), 2.0);
+  EXPECT_EQ(snap.people_stamp, from_seconds(3.0));
+  EXPECT_EQ(p.stats().people_truncated, 2u);
+
+  o.stamp = from_seconds(2.0);  // older: rejected, counted, the snapshot keeps the newer
+  o.count = 1;
+  EXPECT_FALSE(p.on_people(o));
+  EXPECT_EQ(p.stats().people_rejected_stamp, 1u);
+  p.snapshot(snap);
+  EXPECT_EQ(snap.people.size(), 3u);
+
+  o.stamp = from_seconds(3.1);  // nobody in view now: the snapshot empties
+  o.count = 0;
+  EXPECT_TRUE(p.on_people(o));
+  p.snapshot(snap);
+  EXPECT_TRUE(snap.people.empty());
+  EXPECT_EQ(snap.people_stamp, from_seconds(3.1));
+  EXPECT_EQ(p.stats().people_observations, 2u);
+
+  o.count = 99;  // a corrupt count never reads past the buffer
+  o.stamp = from_seconds(3.2);
+  EXPECT_TRUE(p.on_people(o));
+  p.snapshot(snap);
+  EXPECT_EQ(snap.people.size(), 3u);
 }
 
 }  // namespace

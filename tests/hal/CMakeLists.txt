@@ -10,6 +10,7 @@ carenav_test(test_hal
     test_trajectory_csv.cpp
     test_replay.cpp
     test_sim_world.cpp
+    test_people_oracle.cpp
     test_ward_map.cpp
   LIBS carenav::hal)
 

@@ -12,3 +12,4 @@ target_compile_definitions(test_cli PRIVATE CARENAV_BIN="$<TARGET_FILE:carenav>"
 add_dependencies(test_cli carenav)
 carenav_test(test_realtime SOURCES test_realtime.cpp LIBS ${CARENAV_IT_LIBS} LABELS stress)
 carenav_test(test_drives SOURCES test_drives.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)
+carenav_test(test_moving_obstacles SOURCES test_moving_obstacles.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)

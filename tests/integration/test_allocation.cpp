@@ -40,8 +40,7 @@ TEST(Allocation, HookCountsAllocations) {
   EXPECT_GT(seen, 0u);
 }
 
-TEST(Allocation, NoHeapAllocationInAnyStageAfterStart) {
-  rt::ControllerConfig cfg = rt::load_controller_config(std::string(CARENAV_SOURCE_DIR) + "/config/sim.yaml");
+void expect_no_allocation_after_start(rt::ControllerConfig cfg) {
   cfg.duration_s = 40.0;
   rt::Controller controller(cfg);  // everything is allocated here
   CountingObserver obs;
@@ -56,6 +55,20 @@ TEST(Allocation, NoHeapAllocationInAnyStageAfterStart) {
     EXPECT_EQ(e.allocations, 0u) << "stage '" << name << "' allocated " << e.allocations << " times in " << e.ticks
                                  << " ticks";
   }
+}
+
+TEST(Allocation, NoHeapAllocationInAnyStageAfterStart) {
+  expect_no_allocation_after_start(rt::load_controller_config(std::string(CARENAV_SOURCE_DIR) + "/config/sim.yaml"));
+}
+
+// The people oracle (sim devices), the people queue, the snapshot's people and the
+// moving-obstacle constraint: seven walkers of the ward within range.
+TEST(Allocation, NoHeapAllocationWithOraclePerceptionAndGdwaMo) {
+  rt::ControllerConfig cfg = rt::load_controller_config(std::string(CARENAV_SOURCE_DIR) + "/config/sim.yaml");
+  cfg.perception.mode = "oracle";
+  cfg.perception.oracle.dropout_probability = 0.1;
+  cfg.planner.variant = "gdwa-mo";
+  expect_no_allocation_after_start(cfg);
 }
 
 }  // namespace

@@ -116,5 +116,32 @@ TEST_F(ConfigErrors, NoGoals) {
   expect_contains(m, "goals = 0: must list at least one goal");
 }
 
+TEST_F(ConfigErrors, PerceptionKeysAreValidated) {
+  const auto m = error_of(std::string(kValid) + "perception: {mode: magic, people_rate_hz: 0, sigma_xy: -0.1}\n");
+  expect_contains(m, "perception.mode = magic: must be \"oracle\" or \"pipeline\"");
+  expect_contains(m, "perception.people_rate_hz = 0: must be in (0, 100] Hz");
+  expect_contains(m, "perception.sigma_xy = -0.1: must be in [0, 10] m");
+  expect_contains(error_of(std::string(kValid) + "perception: {rate: 3}\n"), "perception.rate");
+}
+
+TEST_F(ConfigErrors, UnknownPlannerVariantListsTheKnownOnes) {
+  const auto m = error_of(std::string(kValid) + "planner: {variant: pa}\n");
+  expect_contains(m, "planner.variant = pa: must be one of: gdwa, gdwa-mo");
+}
+
+TEST_F(ConfigErrors, GdwaMoNeedsOraclePerceptionUntilTheTrackerLands) {
+  const auto m = error_of(std::string(kValid) + "planner: {variant: gdwa-mo}\n");  // perception defaults to pipeline
+  expect_contains(m, "planner.variant = gdwa-mo: needs people's velocities; the people tracker is not implemented "
+                     "yet — use perception.mode: oracle (perception.mode is pipeline)");
+  EXPECT_EQ(error_of(std::string(kValid) + "planner: {variant: gdwa-mo}\nperception: {mode: oracle}\n"), "");
+}
+
+TEST_F(ConfigErrors, MovingObstaclesKeysAreValidated) {
+  const auto m = error_of(std::string(kValid) +
+                          "perception: {mode: oracle}\nplanner: {variant: gdwa-mo, moving_obstacles: {margin: -1, horizon_s: 5}}\n");
+  expect_contains(m, "planner.moving_obstacles.margin = -1: must be finite and >= 0 (m)");
+  expect_contains(m, "planner.moving_obstacles.horizon_s = 5: must be <= dwa.horizon_s");
+}
+
 }  // namespace
 }  // namespace carenav

@@ -20,8 +20,15 @@ struct Counting {
   carenav::testing::AllocationScope scope;
 };
 
-void drive(Planner& planner, const Eigen::Vector2d& blob) {
+void drive(Planner& planner, const Eigen::Vector2d& blob, int people = 0) {
   estimation::WorldSnapshot w;
+  w.people.reserve(static_cast<std::size_t>(people));
+  for (int j = 0; j < people; ++j) {  // walking at the robot down the corridor, one beside the blob
+    PersonEstimate p;
+    p.p_map = {6.0 + 0.5 * j, 1.0 + 0.3 * (j % 3)};
+    p.v_map = {-0.8, 0.05 * j};
+    w.people.push_back(p);
+  }
   w.pose_valid = true;
   w.X_map_base = {2.0, 1.6, 0.0};
   w.costmap = test::make_costmap(w.X_map_base.translation(), 8.0);
@@ -32,6 +39,7 @@ void drive(Planner& planner, const Eigen::Vector2d& blob) {
   {
     Counting c;
     for (int i = 0; i < 60; ++i) {
+      if (people > 0) w.stamp = w.laser_stamp = w.people_stamp = i * 100 * kNsPerMillisecond;
       const PlanResult r = planner.plan(w, i * 100 * kNsPerMillisecond);
       w.X_map_base = integrate_twist(w.X_map_base, r.cmd, 0.1);
       w.velocity = r.cmd;
@@ -63,6 +71,15 @@ TEST(NoAllocation, PlannerCyclesWithPolygonFootprint) {
   Planner planner(map, cfg);
   ASSERT_TRUE(planner.set_goal({18.0, 1.6}));
   drive(planner, {4.0, 1.4});
+}
+
+TEST(NoAllocation, PlannerCyclesWithGdwaMoAndPeople) {
+  const auto map = test::corridor_map(20.0, 3.0, 0.05, 0.1);
+  PlannerConfig cfg;
+  cfg.variant = "gdwa-mo";
+  Planner planner(map, cfg);
+  ASSERT_TRUE(planner.set_goal({18.0, 1.6}));
+  drive(planner, {4.0, 1.4}, 12);
 }
 
 TEST(NoAllocation, GoalsAndAStar) {

@@ -16,6 +16,12 @@ void EstimationStage::tick(TimeNs /*now*/) {
     ++stats_.fixes;
     if (!pipeline_.on_fix(fix_)) ++stats_.rejected_fixes;
   }
+  // People observations (`oracle` perception): the newest reaches the next snapshot.
+  while (wiring_.people.pop_with([&](const PeopleObservation& o) {
+    ++stats_.people;
+    if (!pipeline_.on_people(o)) ++stats_.rejected_people;
+  })) {
+  }
   // Depth points mark the costmap before the scans of this tick are folded; they
   // reach the planner with the next snapshot.
   for (auto& q : wiring_.depth_points) {

@@ -11,6 +11,10 @@ SimDevicesStage::SimDevicesStage(hal::sim::SimWorld& world, Wiring& wiring, cons
   if (cfg_.wheels == SimDevicesConfig::WheelSource::kEmulatedDrives && drives_ == nullptr) {
     throw std::invalid_argument("sim devices: emulated drives requested but none given");
   }
+  if (cfg_.people_period > 0) {
+    oracle_ = std::make_unique<hal::sim::PeopleOracle>(cfg_.people_oracle, cfg_.people_seed);
+    people_ = PeopleObservation(cfg_.max_people);
+  }
   last_pose_ = world_.robot_pose();
   rec_.robot.reserve(cfg_.max_record_samples);
   rec_.times.reserve(cfg_.max_record_samples);
@@ -48,6 +52,12 @@ void SimDevicesStage::tick(TimeNs now) {
   if (now >= next_fix_) {
     wiring_.fixes.push(world_.localisation_fix());
     next_fix_ += cfg_.fix_period * (1 + (now - next_fix_) / cfg_.fix_period);
+    pushed = true;
+  }
+  if (oracle_ && now >= next_people_) {
+    oracle_->observe(world_.people(), pose, now, people_);
+    wiring_.people.push(people_);
+    next_people_ += cfg_.people_period * (1 + (now - next_people_) / cfg_.people_period);
     pushed = true;
   }
   if (cfg_.emit_laser && now >= next_laser_) {

@@ -4,9 +4,11 @@
 // its queues into the on_*() methods and publishes snapshot() after each scan.
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include <Eigen/Core>
 
+#include "carenav/core/people_sample.hpp"
 #include "carenav/core/pose.hpp"
 #include "carenav/core/samples.hpp"
 #include "carenav/core/validation.hpp"
@@ -57,9 +59,18 @@ class EstimationPipeline {
   /// Real-time safe.
   std::size_t on_depth_points(std::span<const Eigen::Vector3f> points_base, TimeNs stamp);
 
+  /// People from an outside source (the simulator's oracle in `oracle` perception):
+  /// the newest observation replaces the people of the next snapshots. Rejects and
+  /// counts an observation whose stamp is older than the last accepted one; keeps
+  /// the first max_people of a larger one (counted). In `pipeline` perception
+  /// nothing calls this and the snapshot has no people until the people tracker
+  /// lands (it will fill the same people). Real-time safe.
+  [[nodiscard]] bool on_people(const PeopleObservation& obs);
+
   /// Finalises the costmap if scans were folded since the last call, then fills a
-  /// caller-owned snapshot shaped by make_snapshot_prototype(): no allocation.
-  /// `people` is left as the caller set it. Real-time safe.
+  /// caller-owned snapshot shaped by make_snapshot_prototype(), people included
+  /// (the newest observation, or none): no allocation while out.people has
+  /// max_people of capacity. Real-time safe.
   void snapshot(WorldSnapshot& out);
   /// Costmap buffers sized, people.reserve(max_people). Not real-time safe.
   WorldSnapshot make_snapshot_prototype() const;
@@ -78,6 +89,9 @@ class EstimationPipeline {
     std::uint64_t depth_points_marked = 0;
     std::uint64_t depth_points_rejected = 0; ///< non-finite
     std::uint64_t depth_rejected_no_pose = 0;
+    std::uint64_t people_observations = 0;   ///< accepted on_people() calls
+    std::uint64_t people_rejected_stamp = 0; ///< older than the last accepted observation
+    std::uint64_t people_truncated = 0;      ///< people beyond max_people dropped
   };
   const Stats& stats() const { return stats_; }
   std::uint64_t rejected_scans() const {
@@ -93,6 +107,9 @@ class EstimationPipeline {
   TimeNs laser_stamp_ = 0;
   std::uint64_t scan_seq_ = 0;
   bool have_scan_ = false;
+  std::vector<PersonEstimate> people_;  ///< capacity max_people
+  TimeNs people_stamp_ = 0;
+  bool have_people_ = false;
   Stats stats_;
 };
 

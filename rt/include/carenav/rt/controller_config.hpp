@@ -13,6 +13,7 @@
 #include "carenav/planning/dwa.hpp"
 #include "carenav/rt/devices/sensors_config.hpp"
 #include "carenav/rt/drives_config.hpp"
+#include "carenav/rt/perception_config.hpp"
 #include "carenav/rt/thread_settings.hpp"
 
 namespace carenav::rt {
@@ -70,6 +71,7 @@ struct ControllerConfig {
   RuntimeConfig runtime;
   DrivesConfig drives;
   SensorsConfig sensors;  ///< real sensors (real time only); the simulator's otherwise
+  PerceptionConfig perception;
 
   /// Checks every field and the cross-field rules (wheel speeds vs. velocity limits, …).
   void validate(Validator& v) const;

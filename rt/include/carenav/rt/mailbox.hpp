@@ -20,6 +20,14 @@ class Mailbox {
   Mailbox(const Mailbox&) = delete;
   Mailbox& operator=(const Mailbox&) = delete;
 
+  /// Calls f(T&) on each of the three slots, e.g. to reserve capacity that a copy
+  /// of the prototype does not keep (std::vector copies only their size). Set-up
+  /// only, before the first publish: not real-time safe, not thread safe.
+  template <class F>
+  void for_each_slot(F&& f) {
+    for (auto& s : slots_) f(s.value);
+  }
+
   // --- writer side --------------------------------------------------------
   /// The writer's private slot; it holds an OLD value (two publishes back), so
   /// fill every field that matters before publish(). real-time safe.

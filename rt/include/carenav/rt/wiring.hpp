@@ -7,6 +7,7 @@
 
 #include "carenav/core/depth_points_sample.hpp"
 #include "carenav/core/diff_drive.hpp"
+#include "carenav/core/people_sample.hpp"
 #include "carenav/core/samples.hpp"
 #include "carenav/estimation/world_snapshot.hpp"
 #include "carenav/rt/doorbell.hpp"
@@ -25,11 +26,18 @@ struct WheelCommand {
 
 struct Wiring {
   Wiring(const LaserScan& scan_prototype, const estimation::WorldSnapshot& snapshot_prototype)
-      : scans(scan_prototype), snapshot(snapshot_prototype) {}
+      : scans(scan_prototype),
+        people(PeopleObservation(snapshot_prototype.people.capacity())),
+        snapshot(snapshot_prototype) {
+    // Copies of the prototype lose the people's reserved capacity.
+    const std::size_t max_people = snapshot_prototype.people.capacity();
+    snapshot.for_each_slot([max_people](estimation::WorldSnapshot& s) { s.people.reserve(max_people); });
+  }
 
   SpscQueue<LaserScan, 8> scans;               ///< HAL laser → estimation (0.2 s at 40 Hz)
   SpscQueue<WheelState, 64> wheel_states;      ///< HAL drives → estimation
   SpscQueue<LocalisationFix, 16> fixes;        ///< localisation → estimation
+  SpscQueue<PeopleObservation, 4> people;      ///< simulator's people oracle → estimation (`oracle` perception)
   Doorbell estimation_bell;                    ///< rung after any push above
   Mailbox<estimation::WorldSnapshot> snapshot; ///< estimation → planner
   Mailbox<VelocityCommand> command;            ///< planner → actuation
@@ -43,7 +51,7 @@ struct Wiring {
   std::vector<std::unique_ptr<Mailbox<DeviceHealthSnapshot>>> depth_health;  ///< per camera → main thread
 
   std::uint64_t total_drops() const {
-    std::uint64_t d = scans.drops() + wheel_states.drops() + fixes.drops();
+    std::uint64_t d = scans.drops() + wheel_states.drops() + fixes.drops() + people.drops();
     for (const auto& q : depth_points) d += q->drops();
     return d;
   }

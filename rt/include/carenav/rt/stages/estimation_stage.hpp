@@ -20,8 +20,8 @@ class EstimationStage final : public Stage {
   void tick(TimeNs now) override;
 
   struct Stats {
-    std::uint64_t scans = 0, wheel_states = 0, fixes = 0, snapshots = 0, depth_frames = 0;
-    std::uint64_t rejected_scans = 0, rejected_wheel_states = 0, rejected_fixes = 0;
+    std::uint64_t scans = 0, wheel_states = 0, fixes = 0, snapshots = 0, depth_frames = 0, people = 0;
+    std::uint64_t rejected_scans = 0, rejected_wheel_states = 0, rejected_fixes = 0, rejected_people = 0;
   };
   const Stats& stats() const { return stats_; }
 

@@ -7,8 +7,10 @@
 // stage also reports the simulated encoders).
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
+#include "carenav/hal/sim/people_oracle.hpp"
 #include "carenav/hal/sim/sim_world.hpp"
 #include "carenav/rt/emulated_drives.hpp"
 #include "carenav/rt/stage.hpp"
@@ -26,6 +28,12 @@ struct SimDevicesConfig {
   enum class WheelSource { kCommand, kEmulatedDrives, kDriveFeedback };
   WheelSource wheels = WheelSource::kCommand;
   bool emit_laser = true;  ///< false when a real laser (SCIP) feeds the scan queue
+  /// `oracle` perception: the true people with noise every people_period into
+  /// Wiring::people (0: none, `pipeline` perception).
+  TimeNs people_period = 0;
+  hal::sim::PeopleOracleConfig people_oracle;
+  std::size_t max_people = 64;    ///< observation capacity: the estimation's max_people (the queue's slots)
+  std::uint64_t people_seed = 1;  ///< the run's seed; the oracle forks a stream of its own
 };
 
 /// What the simulator recorded for the report (ground truth, not used by the controller).
@@ -47,6 +55,8 @@ class SimDevicesStage final : public Stage {
 
   const SimRecording& recording() const { return rec_; }
   std::uint64_t scans_emitted() const { return scans_; }
+  /// The people oracle (`oracle` perception), nullptr otherwise.
+  const hal::sim::PeopleOracle* people_oracle() const { return oracle_.get(); }
   /// Collisions so far; safe to read from any thread.
   std::uint64_t collisions() const { return collisions_.load(std::memory_order_acquire); }
   /// A small progress sample for the main thread's status line.
@@ -65,7 +75,9 @@ class SimDevicesStage final : public Stage {
   EmulatedDrives* drives_;
   SimDevicesConfig cfg_;
   LaserScan scan_;
-  TimeNs next_laser_ = 0, next_wheel_ = 0, next_fix_ = 0, next_record_ = 0;
+  std::unique_ptr<hal::sim::PeopleOracle> oracle_;
+  PeopleObservation people_;
+  TimeNs next_laser_ = 0, next_wheel_ = 0, next_fix_ = 0, next_record_ = 0, next_people_ = 0;
   std::uint64_t scans_ = 0;
   std::atomic<std::uint64_t> collisions_{0};
   Mailbox<Progress> progress_;
