@@ -55,6 +55,11 @@ estimation:
 planner:
   global: {lookahead: 1.5, clearance_distance: 0.8, clearance_weight: 2.0, blocked_cycles_to_replan: 10}
   dwa: {nv: 15, nw: 21, horizon_s: 3.0, dt_s: 0.1, v_max: 0.8, w_max: 1.2, acc_v: 0.8, acc_w: 2.0}
+  variant: gdwa            # gdwa | gdwa-mo (also avoids people predicted at constant velocity; needs perception.mode: oracle)
+
+perception:                # where the planner's people come from
+  mode: pipeline           # pipeline: the estimation stack (no people tracker yet: people are laser marks only)
+                           # oracle: the simulator's people, noisy: sigma_xy 0.05 m, sigma_v 0.10 m/s, range 10 m, 10 Hz
 
 drives:                    # CiA 402 wheel drives on CAN (DESIGN §3)
   backend: can             # can | direct (simulated wheels without a bus: planner tests only)

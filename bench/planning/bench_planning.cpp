@@ -275,7 +275,7 @@ void BM_CriticMovingObstacles(benchmark::State& state) {
   CriticContext ctx;
   ctx.world = &w;
   ctx.X_map_base = {10.0, 10.0, 0.0};
-  MovingObstacleCritic critic(MovingObstaclesConfig{}, 0.4, 30);
+  MovingObstacleCritic critic(MovingObstaclesConfig{}, 0.4, 315, 30);
   const std::vector<std::uint8_t> all_valid(315, 1);
   int rejected = 0;
   for (auto _ : state) {

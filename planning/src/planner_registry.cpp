@@ -13,7 +13,8 @@ void configure_gdwa(Planner& /*planner*/, const PlannerConfig& /*cfg*/) {}
 
 void configure_gdwa_mo(Planner& planner, const PlannerConfig& cfg) {
   // The circumscribed radius: a polygon robot is checked as the disc around it.
-  planner.add_critic(std::make_unique<MovingObstacleCritic>(cfg.moving_obstacles, cfg.footprint.radius, cfg.dwa.steps()));
+  planner.add_critic(std::make_unique<MovingObstacleCritic>(cfg.moving_obstacles, cfg.footprint.radius,
+                                                            cfg.dwa.nv * cfg.dwa.nw, cfg.dwa.steps()));
 }
 
 constexpr std::array kVariants{

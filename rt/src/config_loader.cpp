@@ -213,6 +213,8 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     o.get("max_age_s", c.max_age_s);
     o.get("max_position_sigma", c.max_position_sigma);
     o.get("max_velocity_sigma", c.max_velocity_sigma);
+    o.get("weight", c.weight);
+    o.get("clearance_saturation", c.clearance_saturation);
     o.finish();
   }
   m.finish();

@@ -68,6 +68,7 @@ TEST(Allocation, NoHeapAllocationWithOraclePerceptionAndGdwaMo) {
   cfg.perception.mode = "oracle";
   cfg.perception.oracle.dropout_probability = 0.1;
   cfg.planner.variant = "gdwa-mo";
+  cfg.stop_on_collision = false;  // the allocation check wants the whole 40 s
   expect_no_allocation_after_start(cfg);
 }
 

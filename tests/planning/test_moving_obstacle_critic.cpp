@@ -2,6 +2,7 @@
 // are rejected. Hand-made batches from the origin heading +x, 0.1 s steps over 3 s.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -20,7 +21,7 @@ constexpr double kRobotRadius = 0.4;  // footprint 0.3 + padding 0.1
 /// Trajectories 0: straight at 0.8 m/s, 1: straight at 0.3 m/s, 2: a left arc at
 /// 0.5 m/s, 1.0 rad/s, 3: standing still; all from the origin heading +x.
 struct Fixture {
-  explicit Fixture(const MovingObstaclesConfig& c = {}) : batch(4, 30, 0.1), critic(c, kRobotRadius, 30) {
+  explicit Fixture(const MovingObstaclesConfig& c = {}) : batch(4, 30, 0.1), critic(c, kRobotRadius, 4, 30) {
     batch.set_arc(0, {}, 0.8, 0.0);
     batch.set_arc(1, {}, 0.3, 0.0);
     batch.set_arc(2, {}, 0.5, 1.0);
@@ -185,13 +186,28 @@ TEST(MovingObstacleCritic, InvalidTrajectoriesStayInvalidAndAreNotCounted) {
   EXPECT_FALSE(f.valid(0));
 }
 
-TEST(MovingObstacleCritic, ScoreIsZeroForValidOnly) {
+TEST(MovingObstacleCritic, ScoreCostsLessRoomToPredictedPeopleMore) {
   Fixture f;
-  f.batch.valid[2] = 0;
   std::vector<double> cost(4, 7.0);
+  f.critic.score(f.batch, f.ctx, cost);  // reject() has not seen this batch: no gaps
+  EXPECT_EQ(cost[0], 0.0);
+  f.add(1.2, -1.3, 0.0, 0.0);  // standing right of the line, 1.3 m off it
+  EXPECT_EQ(f.run(), 0);
+  f.batch.valid[3] = 0;  // invalid ones keep their entry
+  std::fill(cost.begin(), cost.end(), 7.0);
+  f.critic.score(f.batch, f.ctx, cost);
+  // 0.8 m/s passes x = 1.2: least room 1.3 − 0.75 = 0.55 m → (1 − 0.55) / 1 (saturation
+  // 1 m); 0.3 m/s stops short at x = 0.9; the left arc keeps more room still.
+  EXPECT_NEAR(cost[0], 0.45, 1e-9);
+  EXPECT_NEAR(cost[1], 1.0 - (std::hypot(0.3, 1.3) - 0.75), 1e-9);
+  EXPECT_GE(cost[2], 0.0);
+  EXPECT_LT(cost[2], cost[0]);
+  EXPECT_EQ(cost[3], 7.0);
+  EXPECT_EQ(f.critic.weight(), MovingObstaclesConfig{}.weight);
+  f.world.people.clear();  // nobody: no cost
+  EXPECT_EQ(f.run(), 0);
   f.critic.score(f.batch, f.ctx, cost);
   EXPECT_EQ(cost[0], 0.0);
-  EXPECT_EQ(cost[2], 7.0);
 }
 
 TEST(MovingObstacleCritic, BadConfigIsAConfigErrorNamingTheKey) {
@@ -199,7 +215,7 @@ TEST(MovingObstacleCritic, BadConfigIsAConfigErrorNamingTheKey) {
   c.margin = -0.1;
   c.horizon_s = kNaN;
   try {
-    MovingObstacleCritic critic(c, kRobotRadius, 30);
+    MovingObstacleCritic critic(c, kRobotRadius, 4, 30);
     FAIL() << "no error";
   } catch (const ConfigError& e) {
     const std::string m = e.what();

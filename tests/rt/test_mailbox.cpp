@@ -56,5 +56,25 @@ TEST(Mailbox, WriteBufferInPlaceKeepsThePrototypeCapacity) {
   }
 }
 
+TEST(Mailbox, ForEachSlotPreparesEverySlot) {
+  // A vector prototype's reserved capacity is lost in the slots' copies; for_each_slot
+  // restores it, so filling any slot up to that capacity keeps its storage.
+  std::vector<int> proto;
+  proto.reserve(16);
+  Mailbox<std::vector<int>> box(proto);
+  box.for_each_slot([](std::vector<int>& v) { v.reserve(16); });
+  for (int round = 0; round < 6; ++round) {
+    std::vector<int>& w = box.write_buffer();
+    ASSERT_GE(w.capacity(), 16u) << "round " << round;
+    const int* data = w.data();
+    w.assign(16, round);
+    EXPECT_EQ(w.data(), data) << "round " << round;
+    box.publish();
+    ASSERT_TRUE(box.fetch());
+    EXPECT_EQ(box.read().size(), 16u);
+    EXPECT_EQ(box.read()[0], round);
+  }
+}
+
 }  // namespace
 }  // namespace carenav::rt

@@ -14,10 +14,12 @@ constexpr double kEscapeMargin = 0.02;
 bool positive(double x) { return std::isfinite(x) && x > 0.0; }
 bool non_negative(double x) { return std::isfinite(x) && x >= 0.0; }
 
-const MovingObstaclesConfig& checked(const MovingObstaclesConfig& c, double robot_radius, int max_steps) {
+const MovingObstaclesConfig& checked(const MovingObstaclesConfig& c, double robot_radius, int max_trajectories,
+                                     int max_steps) {
   Validator v("moving_obstacles");
   c.validate(v);
   v.check(non_negative(robot_radius), "robot_radius", robot_radius, "must be finite and >= 0 (m)");
+  v.check(max_trajectories >= 1, "max_trajectories", max_trajectories, "must be >= 1");
   v.check(max_steps >= 1, "max_steps", max_steps, "must be >= 1");
   throw_if_invalid(v, "MovingObstacleCritic");
   return c;
@@ -31,25 +33,36 @@ void MovingObstaclesConfig::validate(Validator& v) const {
   v.check(positive(max_age_s), "max_age_s", max_age_s, "must be finite and > 0 (s)");
   v.check(positive(max_position_sigma), "max_position_sigma", max_position_sigma, "must be finite and > 0 (m)");
   v.check(positive(max_velocity_sigma), "max_velocity_sigma", max_velocity_sigma, "must be finite and > 0 (m/s)");
+  v.check(non_negative(weight), "weight", weight, "must be finite and >= 0");
+  v.check(positive(clearance_saturation), "clearance_saturation", clearance_saturation, "must be finite and > 0 (m)");
 }
 
-MovingObstacleCritic::MovingObstacleCritic(const MovingObstaclesConfig& cfg, double robot_radius, int max_steps)
-    : Critic(kName, 0.0),
-      cfg_(checked(cfg, robot_radius, max_steps)),
+MovingObstacleCritic::MovingObstacleCritic(const MovingObstaclesConfig& cfg, double robot_radius, int max_trajectories,
+                                           int max_steps)
+    : Critic(kName, checked(cfg, robot_radius, max_trajectories, max_steps).weight),
+      cfg_(cfg),
       robot_radius_(robot_radius),
       qx_(static_cast<std::size_t>(max_steps)),
-      qy_(static_cast<std::size_t>(max_steps)) {}
+      qy_(static_cast<std::size_t>(max_steps)),
+      gap_(static_cast<std::size_t>(max_trajectories), std::numeric_limits<double>::infinity()) {}
 
 void MovingObstacleCritic::score(const TrajectoryBatch& batch, const CriticContext& /*ctx*/,
                                  std::span<double> cost) const {
+  const bool have_gaps = gap_batch_ == &batch && static_cast<std::size_t>(batch.count) <= gap_.size();
+  const double s = cfg_.clearance_saturation, inv = 1.0 / s;
   for (int i = 0; i < batch.count; ++i) {
     const auto ui = static_cast<std::size_t>(i);
-    if (batch.valid[ui]) cost[ui] = 0.0;
+    if (!batch.valid[ui]) continue;
+    cost[ui] = have_gaps ? (s - std::clamp(gap_[ui], 0.0, s)) * inv : 0.0;  // +inf → 0
   }
 }
 
 int MovingObstacleCritic::reject(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<std::uint8_t> valid) {
   ++stats_.calls;
+  gap_batch_ = nullptr;
+  if (static_cast<std::size_t>(batch.count) > gap_.size()) return 0;  // larger than configured: cannot score it
+  std::fill_n(gap_.begin(), batch.count, std::numeric_limits<double>::infinity());
+  gap_batch_ = &batch;
   if (ctx.world == nullptr || ctx.world->people.empty() || batch.count <= 0 || !(batch.dt > 0.0)) return 0;
   const auto& people = ctx.world->people;
   stats_.people_seen += people.size();
@@ -112,6 +125,8 @@ int MovingObstacleCritic::reject(const TrajectoryBatch& batch, const CriticConte
     const double d0 = (p0 - start).norm();
     if (d0 < threshold) threshold = std::max(0.0, d0 - kEscapeMargin);
     const double r2 = threshold * threshold;
+    // People further than this from every pose cannot cost anything either.
+    const double reach = threshold + cfg_.clearance_saturation;
 
     // Prediction for every step; the path is a segment, so its ends bound it.
     double* qx = qx_.data();
@@ -122,8 +137,8 @@ int MovingObstacleCritic::reject(const TrajectoryBatch& batch, const CriticConte
       qy[k] = p.y() + vel.y() * t;
     }
     const double last_x = qx[steps - 1], last_y = qy[steps - 1];
-    if (std::min(qx[0], last_x) - threshold > bx1 || std::max(qx[0], last_x) + threshold < bx0 ||
-        std::min(qy[0], last_y) - threshold > by1 || std::max(qy[0], last_y) + threshold < by0) {
+    if (std::min(qx[0], last_x) - reach > bx1 || std::max(qx[0], last_x) + reach < bx0 ||
+        std::min(qy[0], last_y) - reach > by1 || std::max(qy[0], last_y) + reach < by0) {
       continue;
     }
     ++stats_.people_checked;
@@ -132,16 +147,19 @@ int MovingObstacleCritic::reject(const TrajectoryBatch& batch, const CriticConte
       if (!valid[ui]) continue;
       const double* px = batch.x.data() + batch.at(i, 0);
       const double* py = batch.y.data() + batch.at(i, 0);
-      // No early exit: a branch-free reduction the compiler vectorises.
-      int hit = 0;
+      // No early exit: a branch-free min reduction the compiler vectorises.
+      double d2 = std::numeric_limits<double>::infinity();
       for (int k = 0; k < steps; ++k) {
         const double dx = px[k] - qx[k];
         const double dy = py[k] - qy[k];
-        hit |= static_cast<int>(dx * dx + dy * dy < r2);
+        const double e = dx * dx + dy * dy;
+        d2 = e < d2 ? e : d2;
       }
-      if (hit != 0) {
+      if (d2 < r2) {
         valid[ui] = 0;
         ++rejected;
+      } else {
+        gap_[ui] = std::min(gap_[ui], std::sqrt(d2) - threshold);
       }
     }
   }

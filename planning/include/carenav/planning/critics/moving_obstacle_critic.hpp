@@ -3,7 +3,10 @@
 // snapshot is predicted at constant velocity, p_j + v_j·t; a trajectory whose pose k
 // (at time t_k) comes closer to a predicted person than footprint radius + person
 // radius + margin is rejected (a hard constraint, Critic::reject), so the DWA cannot
-// choose it. People still appear in the costmap as laser marks, as in plain GDWA.
+// choose it; among the rest, as the DWA's clearance term does for static obstacles,
+// less room to the predicted people costs more (score), so the robot commits to a
+// clear way past rather than to the trajectory that only just escapes rejection.
+// People still appear in the costmap as laser marks, as in plain GDWA.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -19,6 +22,8 @@ struct MovingObstaclesConfig {
   double max_age_s = 1.0;           ///< s, people observed longer ago than this are not predicted (counted)
   double max_position_sigma = 1.0;  ///< m, a person whose position σ is larger (or NaN) is ignored (counted)
   double max_velocity_sigma = 1.0;  ///< m/s, a larger (or NaN) velocity σ: the person is checked as standing (counted)
+  double weight = 0.5;              ///< of the soft cost (s − min(gap, s)) / s, gap = predicted room beyond the threshold
+  double clearance_saturation = 1.0;  ///< m, s above: more room than this costs nothing
   void validate(Validator& v) const;
 };
 
@@ -27,11 +32,15 @@ class MovingObstacleCritic final : public Critic {
   static constexpr const char* kName = "moving_obstacles";
 
   /// robot_radius: m, the planning footprint's circumscribed radius (a polygon robot
-  /// is checked as its enclosing disc). max_steps: the longest batch it will see
-  /// (scratch size). Throws ConfigError on a bad config. Allocates: not real-time safe.
-  MovingObstacleCritic(const MovingObstaclesConfig& cfg, double robot_radius, int max_steps);
+  /// is checked as its enclosing disc). max_trajectories, max_steps: the largest batch
+  /// it will see (scratch size). Throws ConfigError on a bad config. Allocates: not
+  /// real-time safe.
+  MovingObstacleCritic(const MovingObstaclesConfig& cfg, double robot_radius, int max_trajectories, int max_steps);
 
-  /// A constraint only: writes 0 for every valid trajectory. Real-time safe.
+  /// (s − min(gap, s)) / s in [0, 1] for every valid trajectory, gap being its least
+  /// room (m) beyond the threshold to any predicted person, as reject() found it for
+  /// this same batch (the planner calls reject() first); 0 without people or when
+  /// reject() last saw another batch. Real-time safe.
   void score(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<double> cost) const override;
 
   /// Rejects every valid trajectory that meets a person of ctx.world->people, predicted
@@ -65,6 +74,8 @@ class MovingObstacleCritic final : public Critic {
   MovingObstaclesConfig cfg_;
   double robot_radius_;
   std::vector<double> qx_, qy_;  ///< predicted position of the current person at each step
+  std::vector<double> gap_;      ///< per trajectory, least room beyond the threshold (m), +inf if none
+  const TrajectoryBatch* gap_batch_ = nullptr;  ///< the batch gap_ belongs to
   Stats stats_;
 };
 
