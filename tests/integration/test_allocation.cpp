@@ -42,8 +42,7 @@ TEST(Allocation, HookCountsAllocations) {
   EXPECT_GT(seen, 0u);
 }
 
-TEST(Allocation, NoHeapAllocationInAnyStageAfterStart) {
-  rt::ControllerConfig cfg = rt::load_controller_config(std::string(CARENAV_SOURCE_DIR) + "/config/sim.yaml");
+void expect_no_allocation_after_start(rt::ControllerConfig cfg) {
   cfg.duration_s = 40.0;
   rt::Controller controller(cfg);  // everything is allocated here
   CountingObserver obs;
@@ -87,6 +86,19 @@ TEST(Allocation, NoHeapAllocationInAnyRealTimeStageWithLogging) {
     EXPECT_EQ(e.allocations, 0u) << "stage '" << name << "' allocated " << e.allocations << " times in " << e.ticks
                                  << " ticks with logging on";
   }
+TEST(Allocation, NoHeapAllocationInAnyStageAfterStart) {
+  expect_no_allocation_after_start(rt::load_controller_config(std::string(CARENAV_SOURCE_DIR) + "/config/sim.yaml"));
+}
+
+// The people oracle (sim devices), the people queue, the snapshot's people and the
+// moving-obstacle constraint: seven walkers of the ward within range.
+TEST(Allocation, NoHeapAllocationWithOraclePerceptionAndGdwaMo) {
+  rt::ControllerConfig cfg = rt::load_controller_config(std::string(CARENAV_SOURCE_DIR) + "/config/sim.yaml");
+  cfg.perception.mode = "oracle";
+  cfg.perception.oracle.dropout_probability = 0.1;
+  cfg.planner.variant = "gdwa-mo";
+  cfg.stop_on_collision = false;  // the allocation check wants the whole 40 s
+  expect_no_allocation_after_start(cfg);
 }
 
 }  // namespace
