@@ -446,7 +446,8 @@ void Controller::start_log(const RunOptions& options) {
   info.X_base_laser = cfg_.estimation.X_base_laser;
   const LaserScan proto = scan_prototype(cfg_, p.world);
   p.telemetry = std::make_unique<telemetry::TelemetryQueues>(proto, p.wiring.snapshot.read().costmap,
-                                                             p.planner.global().nf().geometry());
+                                                             p.planner.global().nf().geometry(),
+                                                             static_cast<std::size_t>(cfg_.estimation.max_people));
   p.estimation_recorder = std::make_unique<telemetry::EstimationRecorder>(*p.telemetry, proto);
   p.estimation->set_tap(p.estimation_recorder.get());
   p.planner_tap = std::make_unique<telemetry::PlannerTap>(*p.telemetry, *p.planning, p.planner, p.wiring,

@@ -30,6 +30,7 @@ struct ReplayInput {
   WheelState wheel;
   LocalisationFix fix;
   LaserScan scan;
+  PeopleObservation people;
 };
 
 /// The estimation inputs replay knows: a new input channel (e.g. people
@@ -52,6 +53,9 @@ const InputType kInputTypes[] = {
     {telemetry::kTopicScanInput,
      [](std::string_view j, ReplayInput& in, std::string& e) { return telemetry::decode_scan_input(j, in.tick, in.scan, e); },
      [](Wiring& w, const ReplayInput& in) { return w.scans.push(in.scan); }, &ReplayResult::scans},
+    {telemetry::kTopicPeopleInput,
+     [](std::string_view j, ReplayInput& in, std::string& e) { return telemetry::decode_people_input(j, in.tick, in.people, e); },
+     [](Wiring& w, const ReplayInput& in) { return w.people.push(in.people); }, &ReplayResult::people},
 };
 
 std::string_view text_of(std::span<const std::byte> d) { return {reinterpret_cast<const char*>(d.data()), d.size()}; }

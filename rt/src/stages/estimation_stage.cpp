@@ -22,6 +22,7 @@ void EstimationStage::tick(TimeNs now) {
   // People observations (`oracle` perception): the newest reaches the next snapshot.
   while (wiring_.people.pop_with([&](const PeopleObservation& o) {
     ++stats_.people;
+    if (tap_) tap_->on_people(o);
     if (!pipeline_.on_people(o)) ++stats_.rejected_people;
   })) {
   }

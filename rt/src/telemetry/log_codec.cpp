@@ -128,6 +128,15 @@ const std::string& own_schema(std::string_view name) {
     "seq": {"type": "integer"}, "angle_min": {"type": "number"}, "angle_increment": {"type": "number"},
     "range_min": {"type": "number"}, "range_max": {"type": "number"}, "count": {"type": "integer"},
     "ranges": {"type": "string", "contentEncoding": "base64", "description": "little-endian float32 per beam"})")},
+      {"carenav.PeopleInput",
+       object_schema("carenav.PeopleInput", "People observation (oracle perception) as the estimation stage consumed it",
+                     std::string(kStampProps) + R"(
+    "seq": {"type": "integer"},
+    "people": {"type": "array", "items": {"type": "object", "properties": {
+      "id": {"type": "integer"}, "x": {"type": ["number", "string"]}, "y": {"type": ["number", "string"]},
+      "vx": {"type": ["number", "string"]}, "vy": {"type": ["number", "string"]},
+      "radius": {"type": ["number", "string"]},
+      "cov": {"type": "array", "items": {"type": ["number", "string"]}, "description": "4x4 row-major over x, y, vx, vy"}}}})")},
       {"carenav.Outcome",
        object_schema("carenav.Outcome", "How the run ended",
                      R"("outcome": {"type": "string"}, "time_ns": {"type": "integer"},
@@ -179,6 +188,23 @@ std::string encode_scan_input(const TickInfo& t, const LaserScan& s) {
     for (int k = 0; k < 4; ++k) bytes[i * 4 + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(u >> (8 * k));
   }
   j["ranges"] = hal::foxglove::base64_encode(bytes);
+  return dump(j);
+}
+
+std::string encode_people_input(const TickInfo& t, const PeopleObservation& o) {
+  json j = tick_json(t);
+  j["stamp_ns"] = o.stamp;
+  j["seq"] = o.seq;
+  json people = json::array();
+  for (const PersonEstimate& p : o.observed()) {
+    json cov = json::array();
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) cov.push_back(num(p.cov(r, c)));
+    }
+    people.push_back({{"id", p.id}, {"x", num(p.p_map.x())}, {"y", num(p.p_map.y())}, {"vx", num(p.v_map.x())},
+                      {"vy", num(p.v_map.y())}, {"radius", num(p.radius)}, {"cov", std::move(cov)}});
+  }
+  j["people"] = std::move(people);
   return dump(j);
 }
 
@@ -242,6 +268,31 @@ bool decode_scan_input(std::string_view text, TickInfo& t, LaserScan& s, std::st
       for (int k = 0; k < 4; ++k) u |= static_cast<std::uint32_t>(bytes[i * 4 + static_cast<std::size_t>(k)]) << (8 * k);
       std::memcpy(&s.ranges[i], &u, 4);
     }
+  });
+}
+
+bool decode_people_input(std::string_view text, TickInfo& t, PeopleObservation& o, std::string& error) {
+  return decode(text, error, [&](const json& j) {
+    read_tick(j, t);
+    o.stamp = j.at("stamp_ns").get<TimeNs>();
+    o.seq = j.at("seq").get<std::uint64_t>();
+    const json& people = j.at("people");
+    if (!people.is_array()) throw std::invalid_argument("people: expected an array");
+    if (o.people.size() < people.size()) o.people.resize(people.size());
+    for (std::size_t i = 0; i < people.size(); ++i) {
+      const json& q = people[i];
+      PersonEstimate& p = o.people[i];
+      p.id = q.at("id").get<std::uint32_t>();
+      p.p_map = {get_num(q.at("x")), get_num(q.at("y"))};
+      p.v_map = {get_num(q.at("vx")), get_num(q.at("vy"))};
+      p.radius = get_num(q.at("radius"));
+      const json& cov = q.at("cov");
+      if (!cov.is_array() || cov.size() != 16) throw std::invalid_argument("people[].cov: expected 16 numbers");
+      for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 4; ++c) p.cov(r, c) = get_num(cov.at(static_cast<std::size_t>(r * 4 + c)));
+      }
+    }
+    o.count = static_cast<std::uint32_t>(people.size());
   });
 }
 

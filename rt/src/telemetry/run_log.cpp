@@ -36,6 +36,7 @@ enum Ch : std::size_t {
   kWheelState,
   kFix,
   kScanInput,
+  kPeopleInput,
   kOutcome,
   kChannelCount
 };
@@ -64,6 +65,7 @@ constexpr std::array<ChannelDef, kChannelCount> kChannels = {{
     {kTopicWheelState, "carenav.WheelState"},
     {kTopicFix, "carenav.LocalisationFix"},
     {kTopicScanInput, "carenav.LaserScanInput"},
+    {kTopicPeopleInput, "carenav.PeopleInput"},
     {kTopicOutcome, "carenav.Outcome"},
 }};
 
@@ -325,6 +327,10 @@ void RunLog::drain(TimeNs now) {
     const TickInfo t{r.tick, r.tick_time};
     if (r.kind == InputKind::kWheelState) m.add(r.tick_time, kWheelState, encode_wheel_state(t, r.wheel), r.wheel.stamp);
     else m.add(r.tick_time, kFix, encode_fix(t, r.fix), r.fix.stamp);
+  })) {
+  }
+  while (m.q.people_inputs.pop_with([&](const PeopleInputRecord& r) {
+    m.add(r.tick_time, kPeopleInput, encode_people_input({r.tick, r.tick_time}, r.obs), r.obs.stamp);
   })) {
   }
   while (m.q.scans.pop_with([&](const ScanRecord& r) {

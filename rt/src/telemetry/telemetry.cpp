@@ -29,11 +29,25 @@ PersonRecord person_of(const PersonEstimate& p) {
 }  // namespace
 
 TelemetryQueues::TelemetryQueues(const LaserScan& scan_prototype, const estimation::LocalCostmap& costmap_prototype,
-                                 const GridGeometry& nf_geometry)
-    : scans(scan_slot(scan_prototype)), grids(grid_slot(costmap_prototype, nf_geometry)) {}
+                                 const GridGeometry& nf_geometry, std::size_t max_people)
+    : max_people(max_people), people_inputs(PeopleInputRecord(max_people)), scans(scan_slot(scan_prototype)),
+      grids(grid_slot(costmap_prototype, nf_geometry)) {}
 
 EstimationRecorder::EstimationRecorder(TelemetryQueues& q, const LaserScan& scan_prototype)
-    : q_(q), scan_(scan_slot(scan_prototype)) {}
+    : q_(q), scan_(scan_slot(scan_prototype)), people_(q.max_people) {}
+
+void EstimationRecorder::on_people(const PeopleObservation& o) {
+  people_.tick = tick_;
+  people_.tick_time = now_;
+  // Element-wise into the preallocated slot: never more than its capacity.
+  people_.obs.stamp = o.stamp;
+  people_.obs.seq = o.seq;
+  const auto in = o.observed();
+  const std::size_t n = std::min(in.size(), people_.obs.capacity());
+  std::copy_n(in.begin(), n, people_.obs.people.begin());
+  people_.obs.count = static_cast<std::uint32_t>(n);
+  q_.people_inputs.push(people_);
+}
 
 void EstimationRecorder::on_wheel_state(const WheelState& s) {
   input_.tick = tick_;

@@ -43,7 +43,7 @@ struct ReplayResult {
   bool changed_config = false;       ///< --config given: differences are reported, not failures
   std::uint64_t recorded_commands = 0;
   std::uint64_t replayed_commands = 0;
-  std::uint64_t input_ticks = 0, wheel_states = 0, fixes = 0, scans = 0;
+  std::uint64_t input_ticks = 0, wheel_states = 0, fixes = 0, scans = 0, people = 0;
   std::uint64_t bad_messages = 0;    ///< input or command messages that did not decode (skipped)
   std::uint64_t queue_overflows = 0; ///< a recorded tick held more inputs than a queue holds
   bool identical = false;

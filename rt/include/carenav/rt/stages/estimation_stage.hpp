@@ -5,6 +5,7 @@
 // scan would be work nobody reads (Nav2's local costmap publishes at 5 Hz).
 #include <cstdint>
 
+#include "carenav/core/people_sample.hpp"
 #include "carenav/estimation/estimation_pipeline.hpp"
 #include "carenav/rt/stage.hpp"
 #include "carenav/rt/wiring.hpp"
@@ -21,6 +22,7 @@ class EstimationTap {
   virtual void on_wheel_state(const WheelState&) {}
   virtual void on_fix(const LocalisationFix&) {}
   virtual void on_scan(const LaserScan&) {}
+  virtual void on_people(const PeopleObservation&) {}
 };
 
 class EstimationStage final : public Stage {

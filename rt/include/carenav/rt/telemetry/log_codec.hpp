@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 
+#include "carenav/core/people_sample.hpp"
 #include "carenav/core/samples.hpp"
 #include "carenav/planning/dwa.hpp"
 
@@ -18,6 +19,7 @@ namespace carenav::rt::telemetry {
 inline constexpr std::string_view kTopicWheelState = "/input/wheel_state";
 inline constexpr std::string_view kTopicFix = "/input/fix";
 inline constexpr std::string_view kTopicScanInput = "/input/scan";
+inline constexpr std::string_view kTopicPeopleInput = "/input/people";
 inline constexpr std::string_view kTopicCmdVel = "/cmd_vel";
 inline constexpr std::string_view kTopicOutcome = "/outcome";
 inline constexpr std::string_view kConfigMetadata = "carenav.config";  ///< MCAP Metadata name
@@ -49,6 +51,7 @@ const std::string& own_schema(std::string_view schema_name);
 std::string encode_wheel_state(const TickInfo& t, const WheelState& s);
 std::string encode_fix(const TickInfo& t, const LocalisationFix& f);
 std::string encode_scan_input(const TickInfo& t, const LaserScan& s);
+std::string encode_people_input(const TickInfo& t, const PeopleObservation& o);
 std::string encode_command(const CommandSample& c);
 std::string encode_outcome(const OutcomeSample& o);
 
@@ -57,6 +60,8 @@ std::string encode_outcome(const OutcomeSample& o);
 bool decode_wheel_state(std::string_view json, TickInfo& t, WheelState& s, std::string& error);
 bool decode_fix(std::string_view json, TickInfo& t, LocalisationFix& f, std::string& error);
 bool decode_scan_input(std::string_view json, TickInfo& t, LaserScan& s, std::string& error);
+/// Fills o.people (resized to at least the recorded count) and o.count.
+bool decode_people_input(std::string_view json, TickInfo& t, PeopleObservation& o, std::string& error);
 bool decode_command(std::string_view json, CommandSample& c, std::string& error);
 bool decode_outcome(std::string_view json, OutcomeSample& o, std::string& error);
 

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "carenav/core/people_sample.hpp"
 #include "carenav/core/samples.hpp"
 #include "carenav/estimation/local_costmap.hpp"
 #include "carenav/hal/sim/sim_world.hpp"
@@ -51,6 +52,15 @@ struct ScanRecord {
   std::uint64_t tick = 0;
   TimeNs tick_time = 0;
   LaserScan scan;  ///< slot sized from the scan prototype
+};
+
+/// A people observation (`oracle` perception) as the estimation stage consumed
+/// it; the slot's people are sized from the capacity, so copies do not allocate.
+struct PeopleInputRecord {
+  explicit PeopleInputRecord(std::size_t capacity = 0) : obs(capacity) {}
+  std::uint64_t tick = 0;
+  TimeNs tick_time = 0;
+  PeopleObservation obs;
 };
 
 struct PersonRecord {
@@ -117,15 +127,17 @@ struct TruthRecord {
 struct TelemetryQueues {
   /// Allocates every slot. Not real-time safe.
   TelemetryQueues(const LaserScan& scan_prototype, const estimation::LocalCostmap& costmap_prototype,
-                  const GridGeometry& nf_geometry);
+                  const GridGeometry& nf_geometry, std::size_t max_people);
+  std::size_t max_people;  ///< capacity of each people slot
   SpscQueue<InputRecord, 1024> inputs;  ///< estimation thread
+  SpscQueue<PeopleInputRecord, 64> people_inputs;  ///< estimation thread (6 s at 10 Hz)
   SpscQueue<ScanRecord, 128> scans;     ///< estimation thread
   SpscQueue<PlannerRecord, 64> planner; ///< planner thread
   SpscQueue<GridRecord, 4> grids;       ///< planner thread
   SpscQueue<TruthRecord, 64> truth;     ///< simulator thread
 
   std::uint64_t drops() const {
-    return inputs.drops() + scans.drops() + planner.drops() + grids.drops() + truth.drops();
+    return inputs.drops() + people_inputs.drops() + scans.drops() + planner.drops() + grids.drops() + truth.drops();
   }
 };
 
@@ -140,6 +152,7 @@ class EstimationRecorder final : public EstimationTap {
   void on_wheel_state(const WheelState& s) override;
   void on_fix(const LocalisationFix& f) override;
   void on_scan(const LaserScan& s) override;
+  void on_people(const PeopleObservation& o) override;
 
  private:
   TelemetryQueues& q_;
@@ -147,6 +160,7 @@ class EstimationRecorder final : public EstimationTap {
   TimeNs now_ = 0;
   InputRecord input_;
   ScanRecord scan_;
+  PeopleInputRecord people_;
 };
 
 /// Runs after the planner stage on its thread: one PlannerRecord per cycle and,
