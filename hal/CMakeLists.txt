@@ -5,6 +5,7 @@ carenav_module(hal
   SOURCES
     src/map/map_file.cpp
     src/sim/contact.cpp
+    src/sim/crowd.cpp
     src/sim/grid_raycaster.cpp
     src/sim/laser_model.cpp
     src/sim/person.cpp

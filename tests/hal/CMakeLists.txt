@@ -7,6 +7,7 @@ carenav_test(test_hal
     test_contact.cpp
     test_robot_model.cpp
     test_walker.cpp
+    test_crowd.cpp
     test_trajectory_csv.cpp
     test_replay.cpp
     test_sim_world.cpp

@@ -78,15 +78,41 @@ TEST(LoadReplay, SelectsIdsAndRejectsUnknownOnes) {
   test::expect_config_error([&] { load_replay(c); }, {"missing.csv", "not found"});
 }
 
+TEST(LoadReplay, WindowKeepsTheTracksThatOverlapIt) {
+  const auto dir = test::temp_dir();
+  // Track 1 spans [0, 2] s, track 2 [5, 6], track 3 [9, 12].
+  test::write_file(dir / "p.csv",
+                   "t_s,id,x_m,y_m\n0,1,0,0\n2,1,1,0\n5,2,0,0\n6,2,0,1\n9,3,0,0\n12,3,1,1\n");
+  ReplayConfig c;
+  c.file = dir / "p.csv";
+  c.time_start_s = 2.0;
+  c.window_s = 3.0;  // [2, 5]: touches track 1 at its end and track 2 at its start
+  auto ids = [&] {
+    std::vector<int> out;
+    for (const auto& t : load_replay(c)) out.push_back(t.source_id());
+    return out;
+  };
+  EXPECT_EQ(ids(), (std::vector<int>{1, 2}));
+  c.time_start_s = 5.5;
+  c.window_s = 10.0;
+  EXPECT_EQ(ids(), (std::vector<int>{2, 3}));
+  c.ids = {1, 3};  // with ids: those of them in the window
+  EXPECT_EQ(ids(), (std::vector<int>{3}));
+  c.ids.clear();
+  c.window_s = 0.0;  // off: every track
+  EXPECT_EQ(ids(), (std::vector<int>{1, 2, 3}));
+}
+
 TEST(ReplayConfig, Validation) {
   ReplayConfig c;
+  c.window_s = -1.0;
   c.radius = 0.0;
   c.ids = {1, 1};
   Validator v("replays[1]");
   c.validate(v);
   test::expect_config_error([&] { throw_if_invalid(v, "sim.yaml"); },
                             {"replays[1].file = \"\"", "replays[1].radius = 0: must be in (0, 2) m",
-                             "replays[1].ids[1] = 1: must not repeat"});
+                             "replays[1].ids[1] = 1: must not repeat", "replays[1].window_s = -1"});
 }
 
 }  // namespace

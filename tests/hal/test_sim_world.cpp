@@ -73,6 +73,31 @@ TEST(SimWorld, APersonWalkingIntoTheRobotIsOneEpisode) {
   EXPECT_NEAR(w.min_person_distance(), -0.55, 1e-3);  // walked straight through the centre
 }
 
+TEST(SimWorld, ATriggeredWalkerStartsWhenTheRobotComesWithinItsDistance) {
+  WorldConfig cfg = quiet_config();
+  WalkerConfig walker;
+  walker.waypoints = {{4.0, 3.0}, {4.0, 4.5}};
+  walker.offset = {1.0, 1.0};  // first waypoint (5, 4), 1 m beside the robot's line y = 3
+  walker.speed = 1.0;
+  walker.trigger_distance = 2.0;
+  cfg.walkers.push_back(walker);
+  SimWorld w(box(), cfg, {1.0, 3.0, 0.0}, 1);
+  w.set_wheel_command(forward(1.0, cfg.robot));
+  // The robot is within 2 m of (5, 4) once x >= 5 − √3, i.e. after 2.268 m: the
+  // 0.625 s ramp covers 0.3125 m, the rest at 1 m/s, so at t = 2.5805 s.
+  run(w, 2.5);
+  EXPECT_EQ(w.people()[0].p_map, Eigen::Vector2d(5.0, 4.0));
+  EXPECT_EQ(w.people()[0].v_map, Eigen::Vector2d(0.0, 0.0));
+  run(w, 0.1);
+  ASSERT_GE(w.people()[0].p_map.y(), 4.0);
+  // 0.5 s after the trigger it has walked 0.5 m.
+  run(w, 2.5805 + 0.5 - 2.6);
+  EXPECT_NEAR(w.people()[0].p_map.x(), 5.0, 1e-12);
+  EXPECT_NEAR(w.people()[0].p_map.y(), 4.5, 0.002);
+  EXPECT_NEAR(w.people()[0].v_map.y(), 1.0, 1e-12);
+  EXPECT_EQ(w.collision_count(), 0u);
+}
+
 TEST(SimWorld, CollisionStorageIsCappedButCounted) {
   WorldConfig cfg = quiet_config();
   cfg.max_collision_events = 1;

@@ -24,6 +24,19 @@ TEST(SimWorldAllocation, StepsScansAndSensorsDoNotAllocate) {
     w.loop = true;
     cfg.walkers.push_back(w);
   }
+  WalkerConfig triggered;  // starts when the robot passes, mid-run
+  triggered.waypoints = {{3.5, 9.0}, {3.5, 11.0}};
+  triggered.offset = {0.5, 0.0};
+  triggered.trigger_distance = 2.0;
+  cfg.walkers.push_back(triggered);
+  for (int i = 0; i < 6; ++i) {  // social-force agents in the corridor, seeing the robot
+    hal::sim::CrowdAgentConfig a;
+    a.start = {4.0 + 3.0 * i, 9.4 + 0.2 * (i % 3)};
+    a.goal = {28.0 - 3.0 * i, 10.6 - 0.2 * (i % 2)};
+    a.then = CrowdGoalAction::Loop;
+    cfg.crowd.agents.push_back(a);
+  }
+  cfg.crowd.sees_robot = true;
   SimWorld world(map, cfg, {1.5, 10.0, 0.0}, 7);
   LaserScan scan = world.make_scan_prototype();
   world.set_wheel_command(twist_to_wheels({0.8, 0.1}, cfg.robot.wheels));
@@ -39,6 +52,8 @@ TEST(SimWorldAllocation, StepsScansAndSensorsDoNotAllocate) {
   const long during = static_cast<long>(carenav::testing::thread_allocations()) - before;
   EXPECT_EQ(during, 0);
   EXPECT_GT(world.collision_count(), 0u);  // the capped collision store was exercised
+  EXPECT_TRUE(world.people()[10].p_map.isApprox(Eigen::Vector2d(4.0, 11.0)));  // the trigger fired: it walked
+  EXPECT_TRUE(world.people()[11].crowd);
 }
 
 }  // namespace

@@ -84,6 +84,49 @@ TEST(Walker, SingleWaypointStands) {
   expect_at(w, 50.0, {3, 4}, {0, 0});
 }
 
+TEST(Walker, OffsetShiftsEveryWaypoint) {
+  WalkerConfig c = l_route();
+  c.offset = {1.0, -2.0};
+  Walker w(c);
+  EXPECT_DOUBLE_EQ(w.first_arrival_s(2), 9.0);  // same timeline
+  expect_at(w, 0.0, {1, -2}, {0, 0});
+  expect_at(w, 2.5, {1.75, -2}, {1.5, 0});
+  expect_at(w, 8.0, {7, -0.5}, {0, 1.5});
+  expect_at(w, 1e4, {7, 1}, {0, 0});
+  EXPECT_EQ(w.waypoints()[1], Eigen::Vector2d(7.0, -2.0));
+  EXPECT_EQ(w.config().waypoints[1], Eigen::Vector2d(6.0, 0.0));  // the config keeps the unshifted path
+  // A looping single-lap walker without delay is shifted too.
+  WalkerConfig l;
+  l.waypoints = {{0.0, 0.0}, {2.0, 0.0}};
+  l.loop = true;
+  l.offset = {0.0, 0.5};
+  Walker lw(l);
+  // 2 m out at 1.2 m/s takes 1.667 s; by 3 s it has walked 1.6 m back.
+  EXPECT_NEAR((lw.at(3.0).p - Eigen::Vector2d(0.4, 0.5)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((lw.at(3.0).v - Eigen::Vector2d(-1.2, 0.0)).norm(), 0.0, 1e-12);
+}
+
+TEST(Walker, TriggerStartsTheTimelineWhenTheRobotComesNear) {
+  WalkerConfig c = l_route();  // 2 s delay, 6 m at 1.5 m/s, 1 s pause, 3 m
+  c.offset = {0.0, 1.0};       // first waypoint (0, 1)
+  c.trigger_distance = 2.0;
+  Walker w(c);
+  EXPECT_FALSE(w.started());
+  expect_at(w, 10.0, {0, 1}, {0, 0});       // without the trigger it would have arrived
+  EXPECT_NEAR(w.at(10.0).heading.x(), 1.0, 1e-12);  // facing its first leg while waiting
+  w.observe_robot({2.0, 1.01}, 10.0);       // 2.00002 m from (0, 1): not yet
+  EXPECT_FALSE(w.started());
+  w.observe_robot({1.2, 2.5}, 11.0);        // 1.92 m: fires
+  EXPECT_TRUE(w.started());
+  EXPECT_DOUBLE_EQ(w.start_time_s(), 11.0);
+  w.observe_robot({50.0, 50.0}, 12.0);      // once fired it stays fired
+  EXPECT_DOUBLE_EQ(w.start_time_s(), 11.0);
+  expect_at(w, 12.9, {0, 1}, {0, 0});       // start_delay_s counts from the trigger
+  expect_at(w, 13.5, {0.75, 1}, {1.5, 0});
+  expect_at(w, 17.0, {6, 1}, {0, 0});       // first arrival 6 s after the trigger
+  expect_at(w, 19.0, {6, 2.5}, {0, 1.5});
+}
+
 TEST(WalkerConfig, ValidationNamesFieldValueAndRule) {
   WalkerConfig c = l_route();
   c.pause_s = {1.0, 2.0};
@@ -91,12 +134,14 @@ TEST(WalkerConfig, ValidationNamesFieldValueAndRule) {
   c.loop = true;
   c.waypoints.push_back({std::nan(""), 0.0});
   c.pause_s = {1.0, 2.0};
+  c.offset = {0.0, std::nan("")};
+  c.trigger_distance = -1.0;
   Validator v("walkers[0]");
   c.validate(v);
   test::expect_config_error([&] { throw_if_invalid(v, "sim.yaml"); },
                             {"sim.yaml: walkers[0].pause_s.size() = 2: must be 0, 1 or the number of waypoints (4)",
                              "walkers[0].speed = -1: must be in (0, 10) m/s", "walkers[0].waypoints[3]",
-                             "must be finite"});
+                             "must be finite", "walkers[0].offset", "walkers[0].trigger_distance = -1"});
   WalkerConfig empty;
   Validator v2;
   empty.validate(v2);

@@ -14,6 +14,7 @@ void ReplayConfig::validate(Validator& v) const {
   v.check(std::isfinite(time_offset_s), "time_offset_s", time_offset_s, "must be finite");
   v.check(std::isfinite(time_start_s), "time_start_s", time_start_s, "must be finite");
   v.check(radius > 0.0 && radius < 2.0, "radius", radius, "must be in (0, 2) m");
+  v.check(window_s >= 0.0 && std::isfinite(window_s), "window_s", window_s, "must be >= 0 (s; 0 = every track)");
   for (std::size_t i = 0; i < ids.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       v.check(ids[i] != ids[j], "ids[" + std::to_string(i) + "]", ids[i], "must not repeat an earlier id");
@@ -82,10 +83,17 @@ MotionSample ReplayTrack::at(double t_s) {
 
 std::vector<ReplayTrack> load_replay(const ReplayConfig& cfg) {
   const std::vector<Trajectory> all = load_trajectory_csv(cfg.file);
+  // Tracks overlapping [time_start_s, time_start_s + window_s] (file time), or all.
+  auto in_window = [&](const Trajectory& tr) {
+    return cfg.window_s <= 0.0 || tr.t.empty() ||
+           (tr.t.back() >= cfg.time_start_s && tr.t.front() <= cfg.time_start_s + cfg.window_s);
+  };
   std::vector<ReplayTrack> out;
   if (cfg.ids.empty()) {
     out.reserve(all.size());
-    for (const auto& tr : all) out.emplace_back(tr, cfg);
+    for (const auto& tr : all) {
+      if (in_window(tr)) out.emplace_back(tr, cfg);
+    }
     return out;
   }
   out.reserve(cfg.ids.size());
@@ -94,7 +102,7 @@ std::vector<ReplayTrack> load_replay(const ReplayConfig& cfg) {
     if (it == all.end()) {
       throw ConfigError(cfg.file.string() + ": ids = " + std::to_string(id) + ": no track with this id in the file");
     }
-    out.emplace_back(*it, cfg);
+    if (in_window(*it)) out.emplace_back(*it, cfg);
   }
   return out;
 }

@@ -52,23 +52,29 @@ SimWorld::SimWorld(OccupancyGrid map, const WorldConfig& cfg, Pose2 X_map_base_s
       master_(seed),
       rng_laser_(master_.fork(kStreamLaser)),
       encoders_(cfg_.robot.encoder_noise, master_.fork(kStreamOdometry)),
-      rng_localisation_(master_.fork(kStreamLocalisation)) {
+      rng_localisation_(master_.fork(kStreamLocalisation)),
+      crowd_(cfg_.crowd, map_) {
   for (const WalkerConfig& w : cfg_.walkers) {
     walkers_.emplace_back(w);
-    sources_.push_back({static_cast<int>(walkers_.size()) - 1, -1});
+    sources_.push_back({static_cast<int>(walkers_.size()) - 1, -1, -1});
   }
   std::vector<double> replay_radius;
   for (const ReplayConfig& r : cfg_.replays) {
     for (ReplayTrack& t : load_replay(r)) {
       replays_.push_back(std::move(t));
       replay_radius.push_back(r.radius);
-      sources_.push_back({-1, static_cast<int>(replays_.size()) - 1});
+      sources_.push_back({-1, static_cast<int>(replays_.size()) - 1, -1});
       if (sources_.size() > static_cast<std::size_t>(cfg_.max_people)) {
         throw ConfigError("WorldConfig: max_people = " + std::to_string(cfg_.max_people) +
                           ": walkers plus replayed tracks exceed it (at " + r.file.string() +
                           "); select tracks with replays[].ids or raise max_people");
       }
     }
+  }
+  for (std::size_t i = 0; i < crowd_.size(); ++i) sources_.push_back({-1, -1, static_cast<int>(i)});
+  if (sources_.size() > static_cast<std::size_t>(cfg_.max_people)) {
+    throw ConfigError("WorldConfig: max_people = " + std::to_string(cfg_.max_people) + ": walkers, replayed tracks (" +
+                      std::to_string(replays_.size()) + ") and crowd agents exceed it; raise max_people");
   }
   people_.resize(sources_.size());
   motion_.resize(sources_.size());
@@ -82,6 +88,9 @@ SimWorld::SimWorld(OccupancyGrid map, const WorldConfig& cfg, Pose2 X_map_base_s
     p.id = static_cast<std::uint32_t>(i + 1);
     if (src.walker >= 0) {
       p.radius = cfg_.walkers[static_cast<std::size_t>(src.walker)].radius;
+    } else if (src.crowd >= 0) {
+      p.radius = cfg_.crowd.agents[static_cast<std::size_t>(src.crowd)].radius;
+      p.crowd = true;
     } else {
       const ReplayTrack& t = replays_[static_cast<std::size_t>(src.replay)];
       p.radius = replay_radius[static_cast<std::size_t>(src.replay)];
@@ -90,6 +99,7 @@ SimWorld::SimWorld(OccupancyGrid map, const WorldConfig& cfg, Pose2 X_map_base_s
     }
   }
   collisions_.reserve(static_cast<std::size_t>(cfg_.max_collision_events));
+  observe_robot();
   update_people();
   detect_contacts();
 }
@@ -103,16 +113,30 @@ void SimWorld::step(TimeNs dt) {
   }
   robot_.step(to_seconds(dt));
   now_ += dt;
+  observe_robot();
   update_people();
   detect_contacts();
+}
+
+void SimWorld::observe_robot() {
+  const double t = to_seconds(now_);
+  const Pose2& X_map_base = robot_.pose();
+  const Eigen::Vector2d p = X_map_base.translation();
+  for (Walker& w : walkers_) w.observe_robot(p, t);
+  if (crowd_.size() > 0) {
+    const double v = robot_.twist().v;
+    crowd_.advance_to(now_, p, Eigen::Vector2d(v * std::cos(X_map_base.yaw), v * std::sin(X_map_base.yaw)),
+                      cfg_.robot.footprint.radius);
+  }
 }
 
 void SimWorld::update_people() {
   const double t = to_seconds(now_);
   for (std::size_t i = 0; i < sources_.size(); ++i) {
     const PersonSource& src = sources_[i];
-    const MotionSample m = src.walker >= 0 ? walkers_[static_cast<std::size_t>(src.walker)].at(t)
-                                           : replays_[static_cast<std::size_t>(src.replay)].at(t);
+    const MotionSample m = src.walker >= 0  ? walkers_[static_cast<std::size_t>(src.walker)].at(t)
+                           : src.crowd >= 0 ? crowd_.at(static_cast<std::size_t>(src.crowd), now_)
+                                            : replays_[static_cast<std::size_t>(src.replay)].at(t);
     PersonState& p = people_[i];
     p.p_map = m.p;
     p.v_map = m.active ? m.v : Eigen::Vector2d::Zero();

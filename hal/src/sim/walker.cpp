@@ -28,6 +28,9 @@ void WalkerConfig::validate(Validator& v) const {
             "must be >= 0 (s)");
   }
   v.check(radius > 0.0 && radius < 2.0, "radius", radius, "must be in (0, 2) m");
+  v.check(std::isfinite(offset.x()) && std::isfinite(offset.y()), "offset", point_text(offset), "must be finite");
+  v.check(trigger_distance >= 0.0 && std::isfinite(trigger_distance), "trigger_distance", trigger_distance,
+          "must be >= 0 (m; 0 = no trigger)");
   if (loop) {
     double length = 0.0;
     for (std::size_t i = 0; i < waypoints.size(); ++i) length += (waypoints[(i + 1) % waypoints.size()] - waypoints[i]).norm();
@@ -35,8 +38,10 @@ void WalkerConfig::validate(Validator& v) const {
   }
 }
 
-Walker::Walker(const WalkerConfig& cfg) : cfg_(cfg) {
-  const auto& w = cfg_.waypoints;
+Walker::Walker(const WalkerConfig& cfg) : cfg_(cfg), started_(cfg.trigger_distance <= 0.0) {
+  w_ = cfg_.waypoints;
+  for (Eigen::Vector2d& p : w_) p += cfg_.offset;
+  const auto& w = w_;
   const std::size_t n = w.size();
   auto pause = [&](std::size_t i) {
     if (cfg_.pause_s.empty()) return 0.0;
@@ -50,6 +55,7 @@ Walker::Walker(const WalkerConfig& cfg) : cfg_(cfg) {
       break;
     }
   }
+  initial_heading_ = heading;
   double t = 0.0, d = 0.0;
   auto stand = [&](const Eigen::Vector2d& p, double duration) {
     if (duration <= 0.0) return;
@@ -110,12 +116,30 @@ MotionSample Walker::sample(const Phase& ph, double t, double distance_base) con
   return m;
 }
 
+void Walker::observe_robot(const Eigen::Vector2d& p_robot, double t_s) {
+  if (started_) return;
+  if ((p_robot - w_.front()).norm() <= cfg_.trigger_distance) {
+    started_ = true;
+    t0_ = t_s;
+  }
+}
+
 MotionSample Walker::at(double t_s) {
+  if (!started_) {
+    MotionSample m;
+    m.p = w_.front();
+    m.heading = initial_heading_;
+    return m;
+  }
+  return timeline_at(t_s - t0_);
+}
+
+MotionSample Walker::timeline_at(double t_s) {
   if (!cfg_.loop || t_s < lap_start_s_ || lap_begin_ == phases_.size()) {
     const std::size_t end = cfg_.loop ? lap_begin_ : phases_.size();
     if (end == 0) {  // looping walker without a start delay: t_s < lap_start_s_ == 0 only for t < 0
       MotionSample m;
-      m.p = cfg_.waypoints.front();
+      m.p = w_.front();
       m.heading = phases_.empty() ? Eigen::Vector2d::UnitX() : phases_.front().heading;
       return m;
     }

@@ -18,10 +18,12 @@ void WorldConfig::validate(Validator& v) const {
   v.nested("body", body);
   for (std::size_t i = 0; i < walkers.size(); ++i) v.nested("walkers[" + std::to_string(i) + "]", walkers[i]);
   for (std::size_t i = 0; i < replays.size(); ++i) v.nested("replays[" + std::to_string(i) + "]", replays[i]);
+  v.nested("crowd", crowd);
   v.check(max_people >= 0 && max_people <= 100000, "max_people", max_people, "must be in [0, 100000]");
   v.check(max_collision_events >= 0 && max_collision_events <= 1000000, "max_collision_events",
           max_collision_events, "must be in [0, 1000000]");
-  v.check(walkers.size() <= static_cast<std::size_t>(std::max(max_people, 0)), "walkers.size()", walkers.size(),
+  v.check(walkers.size() + crowd.agents.size() <= static_cast<std::size_t>(std::max(max_people, 0)),
+          "walkers.size() + crowd.agents.size()", walkers.size() + crowd.agents.size(),
           "must be <= max_people (" + std::to_string(max_people) + ")");
 }
 

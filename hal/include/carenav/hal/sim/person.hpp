@@ -20,7 +20,7 @@ struct PersonBodyConfig {
 };
 
 struct PersonState {
-  std::uint32_t id = 0;  ///< 1-based, in construction order: walkers first, then replayed tracks
+  std::uint32_t id = 0;  ///< 1-based, in construction order: walkers, then replayed tracks, then crowd agents
   Eigen::Vector2d p_map = Eigen::Vector2d::Zero();  ///< m, body centre
   Eigen::Vector2d v_map = Eigen::Vector2d::Zero();  ///< m/s
   double radius = 0.25;   ///< m, body disc used for contact with the robot
@@ -30,7 +30,8 @@ struct PersonState {
   // Added for the lead's reports and the leg detector's tests:
   Eigen::Vector2d heading_map = Eigen::Vector2d::UnitX();  ///< unit facing direction
   double distance_walked = 0.0;  ///< m since the start of its script / track
-  bool replayed = false;         ///< from a replay file (else a scripted walker)
+  bool replayed = false;         ///< from a replay file (else a scripted walker or a crowd agent)
+  bool crowd = false;            ///< a social-force crowd agent
   int source_id = -1;            ///< the track id in the replay file; -1 for walkers
 };
 

@@ -20,6 +20,10 @@ struct ReplayConfig {
   double time_offset_s = 0.0;      ///< s; sim time = t_s - time_start_s + time_offset_s
   double time_start_s = 0.0;       ///< s, file time that maps to time_offset_s
   std::vector<int> ids;            ///< track ids to replay; empty → all
+  /// s; > 0: only tracks with a sample time (file time) in
+  /// [time_start_s, time_start_s + window_s] are replayed, so a scenario can pick a
+  /// stretch of a long recording without exceeding max_people; 0 = every track.
+  double window_s = 0.0;
   double radius = 0.25;            ///< m, body disc
 
   void validate(Validator& v) const;

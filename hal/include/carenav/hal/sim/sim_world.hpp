@@ -14,6 +14,7 @@
 #include "carenav/core/samples.hpp"
 #include "carenav/hal/sim/collision.hpp"
 #include "carenav/hal/sim/contact.hpp"
+#include "carenav/hal/sim/crowd.hpp"
 #include "carenav/hal/sim/laser_model.hpp"
 #include "carenav/hal/sim/replay.hpp"
 #include "carenav/hal/sim/robot_model.hpp"
@@ -29,14 +30,16 @@ class SimWorld {
   /// Validates the config (ConfigError listing every broken rule), loads the replay
   /// files (ConfigError with file:line, the value and the rule for a bad row), and
   /// forks one random stream per source from `seed`: laser, odometry,
-  /// localisation, then one per person, so adding a person leaves the sensor
-  /// streams unchanged. Time starts at 0. Not real-time safe.
+  /// localisation, then one per person (walkers, replayed tracks, crowd agents),
+  /// so adding a person leaves the sensor streams unchanged. Builds the crowd's
+  /// wall field when there are crowd agents. Time starts at 0. Not real-time safe.
   SimWorld(OccupancyGrid map, const WorldConfig& cfg, Pose2 X_map_base_start, std::uint64_t seed);
 
   /// Wheel speed targets (rad/s), clamped to ±max_wheel_speed. Real-time safe.
   void set_wheel_command(const WheelSpeeds& cmd);
   /// Advances by dt (> 0; otherwise ignored and counted): wheels slew at
-  /// max_wheel_accel, the pose is integrated exactly along arcs, people move, and
+  /// max_wheel_accel, the pose is integrated exactly along arcs, walkers' triggers
+  /// see the moved robot, people move (the crowd in its own fixed steps), and
   /// contacts (footprint vs occupied cells, footprint vs body discs) are detected;
   /// an episode of contact is reported once when it starts. Real-time safe.
   void step(TimeNs dt);
@@ -78,9 +81,11 @@ class SimWorld {
   struct PersonSource {
     int walker = -1;           ///< index into walkers_, or -1
     int replay = -1;           ///< index into replays_, or -1
+    int crowd = -1;            ///< agent index in crowd_, or -1
     double phase_offset = 0.0; ///< gait phase at distance 0, in cycles
     double stride_scale = 1.0;
   };
+  void observe_robot();
   void update_people();
   /// Places the legs of every person for now() if a step moved them since. Legs
   /// only matter to the laser and to readers of people(), so steps skip them.
@@ -100,6 +105,7 @@ class SimWorld {
   Rng rng_localisation_;
   std::vector<Walker> walkers_;
   std::vector<ReplayTrack> replays_;
+  SocialForceCrowd crowd_;
   std::vector<PersonSource> sources_;
   mutable std::vector<PersonState> people_;  ///< legs refreshed lazily (single-threaded, like all of SimWorld)
   std::vector<MotionSample> motion_;          ///< per person at now(), input to the legs

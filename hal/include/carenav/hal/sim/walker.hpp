@@ -1,5 +1,6 @@
 #pragma once
-// A scripted walker: waypoint to waypoint at constant speed, with pauses.
+// A scripted walker: waypoint to waypoint at constant speed, with pauses;
+// optionally shifted by an offset and started by the robot's approach.
 #include <cstddef>
 #include <vector>
 
@@ -20,6 +21,14 @@ struct WalkerConfig {
   std::vector<double> pause_s;
   bool loop = false;    ///< after the last waypoint walk back to the first and repeat; else stand at the last
   double radius = 0.25;  ///< m, body disc
+  /// m, added to every waypoint, so a scenario can shift a whole path (e.g. its
+  /// lateral offset in a corridor) with one value.
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+  /// m; > 0: the walker stands at its first waypoint until the robot's centre first
+  /// comes within this distance of that (offset) waypoint, and its timeline
+  /// (start_delay_s, then the walk) starts at that instant. 0 = off: the timeline
+  /// starts at time 0.
+  double trigger_distance = 0.0;
 
   void validate(Validator& v) const;
 };
@@ -33,11 +42,25 @@ class Walker {
 
   /// Motion at `t_s` seconds since the start of the simulation. O(1) when called
   /// with non-decreasing times (a cursor follows the timeline); real-time safe.
+  /// A walker with a trigger that has not fired stands at its first waypoint.
   MotionSample at(double t_s);
 
-  /// Time (s) of the first arrival at waypoint `i` (i ≥ 1) on lap 0. For tests and reports.
+  /// Fires the trigger (once) when the robot's centre `p_robot` is within
+  /// trigger_distance of the first waypoint at time `t_s`; the timeline then
+  /// starts at t_s. No effect without a trigger or once fired. The caller checks
+  /// at each step, after the robot moved. Real-time safe.
+  void observe_robot(const Eigen::Vector2d& p_robot, double t_s);
+  /// True once the timeline has started (always true without a trigger).
+  bool started() const { return started_; }
+  /// s of sim time at which the timeline started (0 without a trigger); meaningful once started().
+  double start_time_s() const { return t0_; }
+
+  /// Time (s) of the first arrival at waypoint `i` (i ≥ 1) on lap 0, counted from
+  /// the start of the timeline (start_time_s()). For tests and reports.
   double first_arrival_s(std::size_t i) const;
   const WalkerConfig& config() const { return cfg_; }
+  /// The waypoints with the offset applied (m, map).
+  const std::vector<Eigen::Vector2d>& waypoints() const { return w_; }
 
  private:
   struct Phase {
@@ -48,8 +71,14 @@ class Walker {
     double speed = 0.0;               ///< m/s, 0 when standing
   };
   MotionSample sample(const Phase& ph, double t, double distance_base) const;
+  /// Motion at `t_s` seconds since the start of the timeline.
+  MotionSample timeline_at(double t_s);
 
   WalkerConfig cfg_;
+  std::vector<Eigen::Vector2d> w_;   ///< m, waypoints + offset
+  Eigen::Vector2d initial_heading_ = Eigen::Vector2d::UnitX();
+  bool started_ = true;
+  double t0_ = 0.0;                  ///< s, sim time at which the timeline starts
   std::vector<Phase> phases_;   ///< prefix (before the loop) then one lap
   std::size_t lap_begin_ = 0;   ///< first phase of the lap, == phases_.size() without loop
   double lap_start_s_ = 0.0, lap_period_s_ = 0.0, lap_distance_ = 0.0;

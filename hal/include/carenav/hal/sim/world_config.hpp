@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "carenav/core/validation.hpp"
+#include "carenav/hal/sim/crowd.hpp"
 #include "carenav/hal/sim/laser_model.hpp"
 #include "carenav/hal/sim/person.hpp"
 #include "carenav/hal/sim/replay.hpp"
@@ -26,7 +27,8 @@ struct WorldConfig {
   LocalisationNoiseConfig localisation;
   std::vector<WalkerConfig> walkers;
   std::vector<ReplayConfig> replays;
-  int max_people = 64;             ///< cap on walkers + replayed tracks
+  CrowdConfig crowd;               ///< social-force agents (people after walkers and replays)
+  int max_people = 64;             ///< cap on walkers + replayed tracks + crowd agents
   int max_collision_events = 256;  ///< events kept by collisions(); collision_count() counts all
   PersonBodyConfig body;           ///< leg geometry of every person (added)
 
