@@ -33,6 +33,17 @@ Eigen::Vector2d read_point(YamlMap& parent, const YAML::Node& n, const std::stri
   return {v[0], v[1]};
 }
 
+/// An optional `key: [x, y]`; the default stays when the key is absent.
+void read_xy(YamlMap& m, const std::string& key, Eigen::Vector2d& out) {
+  if (!m.has(key)) {
+    (void)m.sequence(key);
+    return;
+  }
+  const auto seq = m.sequence(key);
+  if (seq.size() != 2) m.fail(key, std::to_string(seq.size()) + " values", "must be [x, y]");
+  out = {m.scalar<double>(seq[0], key), m.scalar<double>(seq[1], key)};
+}
+
 void read_footprint(YamlMap m, Footprint& f) {
   m.get("radius", f.radius);
   f.polygon.clear();
@@ -93,6 +104,8 @@ void read_walker(YamlMap m, hal::sim::WalkerConfig& w) {
   }
   m.get("loop", w.loop);
   m.get("radius", w.radius);
+  read_xy(m, "offset", w.offset);
+  m.get("trigger_distance", w.trigger_distance);
   m.finish();
 }
 
@@ -103,15 +116,60 @@ void read_replay(YamlMap& m, hal::sim::ReplayConfig& r, const std::filesystem::p
   double rot_deg = 0.0;
   m.get("rotation_deg", rot_deg);
   r.rotation_rad = rot_deg * kDegToRad;
-  if (m.has("translation")) {
-    const auto seq = m.sequence("translation");
-    if (seq.size() != 2) m.fail("translation", std::to_string(seq.size()) + " values", "must be [x, y]");
-    r.translation = {m.scalar<double>(seq[0], "translation"), m.scalar<double>(seq[1], "translation")};
-  }
+  read_xy(m, "translation", r.translation);
   m.get("time_offset_s", r.time_offset_s);
   m.get("time_start_s", r.time_start_s);
+  m.get("window_s", r.window_s);
   for (const auto& n : m.sequence("ids")) r.ids.push_back(m.scalar<int>(n, "ids"));
   m.get("radius", r.radius);
+  m.finish();
+}
+
+void read_crowd_agent(YamlMap m, hal::sim::CrowdAgentConfig& a) {
+  if (!m.has("start")) m.fail("start", "(missing)", "is required ([x, y] m)");
+  if (!m.has("goal")) m.fail("goal", "(missing)", "is required ([x, y] m)");
+  read_xy(m, "start", a.start);
+  read_xy(m, "goal", a.goal);
+  m.get("speed", a.speed);
+  m.get("radius", a.radius);
+  m.get("start_delay_s", a.start_delay_s);
+  std::string then = "stop";
+  m.get("then", then);
+  if (then == "stop") a.then = hal::sim::CrowdGoalAction::Stop;
+  else if (then == "return") a.then = hal::sim::CrowdGoalAction::Return;
+  else if (then == "loop") a.then = hal::sim::CrowdGoalAction::Loop;
+  else m.fail("then", then, "must be stop, return or loop");
+  m.finish();
+}
+
+/// people.crowd: social-force agents (hal/sim/crowd.hpp has the model and the defaults).
+void read_crowd(YamlMap m, hal::sim::CrowdConfig& c) {
+  const auto agents = m.sequence("agents");
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    hal::sim::CrowdAgentConfig a;
+    read_crowd_agent(m.element(agents[i], "agents", i), a);
+    c.agents.push_back(a);
+  }
+  m.get("relaxation_time_s", c.relaxation_time_s);
+  {
+    YamlMap r = m.child("repulsion");
+    r.get("strength", c.repulsion_strength);
+    r.get("range", c.repulsion_range);
+    r.get("step_s", c.repulsion_step_s);
+    r.finish();
+  }
+  {
+    YamlMap r = m.child("wall_repulsion");
+    r.get("strength", c.wall_strength);
+    r.get("range", c.wall_range);
+    r.finish();
+  }
+  m.get("max_speed_factor", c.max_speed_factor);
+  m.get("field_of_view_deg", c.field_of_view_deg);
+  m.get("out_of_view_factor", c.out_of_view_factor);
+  m.get("goal_tolerance", c.goal_tolerance);
+  m.get("time_step_s", c.time_step_s);
+  m.get("sees_robot", c.sees_robot);
   m.finish();
 }
 
@@ -129,6 +187,7 @@ void read_people(YamlMap m, hal::sim::WorldConfig& w, const std::filesystem::pat
     read_replay(e, c, base);
     w.replays.push_back(std::move(c));
   }
+  read_crowd(m.child("crowd"), w.crowd);
   m.get("max_people", w.max_people);
   m.finish();
 }

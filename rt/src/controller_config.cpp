@@ -71,8 +71,11 @@ void ControllerConfig::validate(Validator& v) const {
   v.nested("localisation", world.localisation);
   for (std::size_t i = 0; i < world.walkers.size(); ++i) v.nested("people.walkers[" + std::to_string(i) + "]", world.walkers[i]);
   for (std::size_t i = 0; i < world.replays.size(); ++i) v.nested("people.replays[" + std::to_string(i) + "]", world.replays[i]);
-  v.check(world.max_people >= static_cast<int>(world.walkers.size()), "people.max_people", world.max_people,
-          "must be >= the number of walkers (" + std::to_string(world.walkers.size()) + ")");
+  v.nested("people.crowd", world.crowd);
+  v.check(world.max_people >= static_cast<int>(world.walkers.size() + world.crowd.agents.size()), "people.max_people",
+          world.max_people,
+          "must be >= the number of walkers and crowd agents (" +
+              std::to_string(world.walkers.size() + world.crowd.agents.size()) + ")");
   v.nested("estimation", estimation);
   v.nested("planner", planner);
   v.nested("runtime", runtime);
