@@ -116,5 +116,65 @@ TEST_F(ConfigErrors, NoGoals) {
   expect_contains(m, "goals = 0: must list at least one goal");
 }
 
+TEST_F(ConfigErrors, PeopleScenarioKeysLoad) {
+  const auto file = testing::write_text(
+      dir_.path() / "c.yaml",
+      std::string(kValid) +
+          "people:\n"
+          "  walkers:\n"
+          "    - {waypoints: [[2, 1], [8, 1]], offset: [0.5, -0.25], trigger_distance: 3.5}\n"
+          "  crowd:\n"
+          "    relaxation_time_s: 0.4\n"
+          "    repulsion: {strength: 3.0, range: 0.25, step_s: 1.0}\n"
+          "    wall_repulsion: {strength: 8, range: 0.1}\n"
+          "    max_speed_factor: 1.5\n"
+          "    sees_robot: true\n"
+          "    agents:\n"
+          "      - {start: [1, 1], goal: [9, 2], speed: 0.9, radius: 0.2, start_delay_s: 1.5, then: loop}\n"
+          "      - {start: [9, 1], goal: [1, 2], then: return}\n");
+  const rt::ControllerConfig c = rt::load_controller_config(file);
+  ASSERT_EQ(c.world.walkers.size(), 1u);
+  EXPECT_EQ(c.world.walkers[0].offset, Eigen::Vector2d(0.5, -0.25));
+  EXPECT_DOUBLE_EQ(c.world.walkers[0].trigger_distance, 3.5);
+  const hal::sim::CrowdConfig& k = c.world.crowd;
+  ASSERT_EQ(k.agents.size(), 2u);
+  EXPECT_EQ(k.agents[0].goal, Eigen::Vector2d(9.0, 2.0));
+  EXPECT_DOUBLE_EQ(k.agents[0].speed, 0.9);
+  EXPECT_DOUBLE_EQ(k.agents[0].radius, 0.2);
+  EXPECT_DOUBLE_EQ(k.agents[0].start_delay_s, 1.5);
+  EXPECT_EQ(k.agents[0].then, hal::sim::CrowdGoalAction::Loop);
+  EXPECT_EQ(k.agents[1].then, hal::sim::CrowdGoalAction::Return);
+  EXPECT_DOUBLE_EQ(k.agents[1].speed, 1.0);  // defaults
+  EXPECT_DOUBLE_EQ(k.relaxation_time_s, 0.4);
+  EXPECT_DOUBLE_EQ(k.repulsion_strength, 3.0);
+  EXPECT_DOUBLE_EQ(k.repulsion_range, 0.25);
+  EXPECT_DOUBLE_EQ(k.repulsion_step_s, 1.0);
+  EXPECT_DOUBLE_EQ(k.wall_strength, 8.0);
+  EXPECT_DOUBLE_EQ(k.wall_range, 0.1);
+  EXPECT_DOUBLE_EQ(k.max_speed_factor, 1.5);
+  EXPECT_TRUE(k.sees_robot);
+  EXPECT_EQ(error_of(std::string(kValid) + "people:\n  crowd:\n    agents: [{start: [1, 1], goal: [9, 2]}]\n"), "");
+}
+
+TEST_F(ConfigErrors, PeopleScenarioKeyErrors) {
+  const std::string people = std::string(kValid) + "people:\n";
+  expect_contains(error_of(people + "  walkers: [{waypoints: [[2, 1]], offset: [1]}]\n"),
+                  "people.walkers[0].offset = 1 values: must be [x, y]");
+  expect_contains(error_of(people + "  walkers: [{waypoints: [[2, 1]], trigger_distance: -2}]\n"),
+                  "people.walkers[0].trigger_distance = -2");
+  expect_contains(error_of(people + "  crowd: {agents: [{start: [1, 1], goal: [2, 2], then: sideways}]}\n"),
+                  "people.crowd.agents[0].then = sideways: must be stop, return or loop");
+  expect_contains(error_of(people + "  crowd: {agents: [{goal: [2, 2]}]}\n"),
+                  "people.crowd.agents[0].start = (missing): is required");
+  expect_contains(error_of(people + "  crowd: {agents: [{start: [1, 1], goal: [2, 2], speed: 0}]}\n"),
+                  "people.crowd.agents[0].speed = 0");
+  expect_contains(error_of(people + "  crowd: {repulsion: {range: 0}}\n"), "people.crowd.repulsion.range = 0");
+  expect_contains(error_of(people + "  crowd: {agents: [], sees: true}\n"), "people.crowd.sees");
+  expect_contains(error_of(people + "  replays: [{file: x.csv, window_s: -1}]\n"), "window_s = -1");
+  expect_contains(error_of(people + "  max_people: 1\n  crowd: {agents: [{start: [1, 1], goal: [2, 2]}, "
+                           "{start: [3, 1], goal: [2, 2]}]}\n"),
+                  "people.max_people = 1");
+}
+
 }  // namespace
 }  // namespace carenav
