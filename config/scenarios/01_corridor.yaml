@@ -17,6 +17,6 @@ people:
     # towards the robot, on its left
     - {waypoints: [[22.0, 0.7], [0.5, 0.7]], speed: {uniform: [0.8, 1.3]}, start_delay_s: {uniform: [0, 3]}, offset: [0, {uniform: [-0.1, 0.1]}]}
     # ahead of it, same way, slowly, on its right: to be overtaken
-    - {waypoints: [[10.0, -0.55], [23.5, -0.55]], speed: {uniform: [0.3, 0.45]}, start_delay_s: {uniform: [0, 2]}, offset: [{uniform: [0, 2]}, {uniform: [-0.1, 0.1]}]}
+    - {waypoints: [[10.0, -0.55], [21.5, -0.55]], speed: {uniform: [0.3, 0.45]}, start_delay_s: {uniform: [0, 2]}, offset: [{uniform: [0, 2]}, {uniform: [-0.1, 0.1]}]}
     # towards the robot, on its left, a few seconds after the first
     - {waypoints: [[23.5, 0.7], [0.5, 0.7]], speed: {uniform: [0.9, 1.3]}, start_delay_s: {uniform: [4, 8]}, offset: [0, {uniform: [-0.1, 0.1]}]}

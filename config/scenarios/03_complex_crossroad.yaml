@@ -15,8 +15,8 @@ goals: [{x: {uniform: [9.6, 10.4]}, y: {uniform: [7.5, 8.0]}}]
 people:
   walkers:
     # the robot's way, ahead of it: east along the corridor, then north
-    - {waypoints: [[3.0, -0.3], [9.8, -0.3], [9.8, 8.8]], speed: {uniform: [0.45, 0.65]}, start_delay_s: {uniform: [0, 2]}, offset: [{uniform: [0, 1.5]}, {uniform: [-0.3, 0.3]}]}
+    - {waypoints: [[3.0, -0.3], [9.8, -0.3], [9.8, 8.4]], speed: {uniform: [0.45, 0.65]}, start_delay_s: {uniform: [0, 2]}, offset: [{uniform: [0, 0.8]}, {uniform: [-0.3, 0.3]}]}
     # down the north corridor, towards the robot, then on south
-    - {waypoints: [[10.6, 8.8], [10.6, -8.8]], speed: {uniform: [0.8, 1.2]}, start_delay_s: {uniform: [4, 8]}, offset: [{uniform: [0, 0.4]}, 0]}
+    - {waypoints: [[10.6, 8.6], [10.6, -8.6]], speed: {uniform: [0.8, 1.2]}, start_delay_s: {uniform: [4, 8]}, offset: [{uniform: [0, 0.4]}, 0]}
     # from the east through the crossing, towards the robot, on the south side
     - {waypoints: [[19.5, -0.75], [0.5, -0.75]], speed: {uniform: [0.9, 1.3]}, start_delay_s: {uniform: [0, 4]}, offset: [0, {uniform: [-0.3, 0.2]}]}

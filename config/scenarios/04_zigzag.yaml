@@ -13,4 +13,4 @@ start: {x: {uniform: [1.0, 1.5]}, y: {uniform: [5.7, 6.3]}, yaw_deg: 0}
 goals: [{x: {uniform: [14.5, 15.0]}, y: {uniform: [5.7, 6.3]}}]
 people:
   walkers:
-    - {waypoints: [[3.5, 6.0], [5.0, 7.0], [6.5, 5.0], [8.0, 7.0], [9.5, 5.0], [11.0, 7.0], [12.5, 5.0], [14.0, 7.0], [15.3, 6.0]], speed: {uniform: [0.5, 0.8]}, start_delay_s: {uniform: [0, 2]}, offset: [{uniform: [0, 1.0]}, {uniform: [-0.3, 0.3]}]}
+    - {waypoints: [[3.5, 6.0], [5.0, 7.0], [6.5, 5.0], [8.0, 7.0], [9.5, 5.0], [11.0, 7.0], [12.5, 5.0], [14.0, 7.0], [14.6, 6.0]], speed: {uniform: [0.5, 0.8]}, start_delay_s: {uniform: [0, 2]}, offset: [{uniform: [0, 1.0]}, {uniform: [-0.3, 0.3]}]}

@@ -14,4 +14,4 @@ goals: [{x: {uniform: [14.5, 15.0]}, y: {uniform: [5.7, 6.3]}}]
 people:
   walkers:
     - {waypoints: [[7.0, 9.0], [7.0, 1.0]], speed: {uniform: [1.0, 1.4]}, trigger_distance: {uniform: [4.8, 5.8]}, start_delay_s: {uniform: [0, 0.5]}, offset: [{uniform: [-1.0, 1.0]}, {uniform: [-0.5, 0.5]}]}
-    - {waypoints: [[12.0, 2.5], [12.0, 11.0]], speed: {uniform: [1.0, 1.4]}, trigger_distance: {uniform: [4.8, 5.6]}, start_delay_s: {uniform: [0, 0.5]}, offset: [{uniform: [-0.8, 0.8]}, {uniform: [-0.5, 0.3]}]}
+    - {waypoints: [[12.0, 2.5], [12.0, 11.0]], speed: {uniform: [1.0, 1.4]}, trigger_distance: {uniform: [4.8, 5.6]}, start_delay_s: {uniform: [0, 0.5]}, offset: [{uniform: [0.0, 0.8]}, {uniform: [-0.5, 0.3]}]}
