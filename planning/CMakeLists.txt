@@ -33,4 +33,7 @@ carenav_module(planning
     src/critics/oscillation_critic.cpp
     src/dwa_config.cpp
     src/dwa.cpp
-  PUBLIC_DEPS carenav::core ${CARENAV_PLANNING_ESTIMATION})
+    src/prediction/intention_model.cpp
+    src/collision/gaussian_disc.cpp
+  PUBLIC_DEPS carenav::core ${CARENAV_PLANNING_ESTIMATION}
+  PRIVATE_DEPS Boost::headers)

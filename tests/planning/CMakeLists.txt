@@ -16,3 +16,10 @@ carenav_test(test_planning_no_alloc
   SOURCES test_planning_no_alloc.cpp
   LIBS carenav::planning carenav_test_alloc_hook
   LABELS planning)
+
+# The uncertainty models of the probabilistic planner (DESIGN §4.3–4.4); the Monte
+# Carlo reference makes this one a few seconds long, so it is its own executable.
+carenav_test(test_planning_uncertainty
+  SOURCES test_intention_model.cpp test_gaussian_disc.cpp
+  LIBS carenav::planning
+  LABELS planning)

@@ -1,0 +1,138 @@
+#include "carenav/planning/collision/gaussian_disc.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+
+namespace carenav::planning {
+namespace {
+
+// 10-point Gauss–Legendre nodes and weights on [−1, 1] (positive half).
+constexpr std::array<double, 5> kNode{0.1488743389816312, 0.4333953941292472, 0.6794095682990244,
+                                      0.8650633666889845, 0.9739065285171717};
+constexpr std::array<double, 5> kWeight{0.2955242247147529, 0.2692667193099963, 0.2190863625159820,
+                                        0.1494513491505806, 0.0666713443086881};
+constexpr double kTail = 7.0;  // σ beyond which the mass is < 3e-12
+
+double normal_cdf(double z) { return 0.5 * std::erfc(-z * (0.5 * std::numbers::sqrt2)); }
+
+struct Integrand {
+  double R, ma, sa, mb, sb;
+  // The chord probability along the wide axis at half-length h.
+  double chord(double h) const { return normal_cdf((h - mb) / sb) - normal_cdf((-h - mb) / sb); }
+  double operator()(double theta) const {
+    const double c = std::cos(theta);
+    const double z = (R * std::sin(theta) - ma) / sa;
+    const double pdf = std::exp(-0.5 * z * z) / (sa * std::sqrt(2.0 * std::numbers::pi));
+    return pdf * chord(R * c) * R * c;
+  }
+};
+
+class Breakpoints {
+ public:
+  /// `max_panel` (rad): wider sub-intervals are split, so no panel spans many
+  /// feature widths of the integrand.
+  Breakpoints(double lo, double hi, double max_panel) : lo_(lo), hi_(hi), max_panel_(max_panel) {
+    v_[n_++] = lo;
+    v_[n_++] = hi;
+  }
+  double width() const { return hi_ - lo_; }
+  void add(double t) {
+    if (t > lo_ && t < hi_ && n_ < v_.size()) v_[n_++] = t;
+  }
+  /// Breakpoint from a point x on the narrow axis.
+  void add_x(double x, double R) { add(std::asin(std::clamp(x / R, -1.0, 1.0))); }
+  /// Breakpoints ±acos(h / R) for a chord half-length h.
+  void add_h(double h, double R) {
+    if (h <= 0.0 || h >= R) return;
+    const double t = std::acos(h / R);
+    add(t);
+    add(-t);
+  }
+  double integrate(const Integrand& f) {
+    std::sort(v_.begin(), v_.begin() + static_cast<std::ptrdiff_t>(n_));
+    double sum = 0.0;
+    for (std::size_t i = 0; i + 1 < n_; ++i) {
+      const double a = v_[i], b = v_[i + 1];
+      if (b <= a) continue;
+      const int pieces = std::max(1, static_cast<int>(std::ceil((b - a) / max_panel_)));
+      const double w = (b - a) / pieces;
+      for (int k = 0; k < pieces; ++k) sum += panel(f, a + k * w, a + (k + 1) * w);
+    }
+    return sum;
+  }
+
+ private:
+  static double panel(const Integrand& f, double a, double b) {
+    const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+    double s = 0.0;
+    for (std::size_t i = 0; i < kNode.size(); ++i) {
+      s += kWeight[i] * (f(mid - half * kNode[i]) + f(mid + half * kNode[i]));
+    }
+    return s * half;
+  }
+  std::array<double, 24> v_{};
+  std::size_t n_ = 0;
+  double lo_, hi_, max_panel_;
+};
+
+}  // namespace
+
+double gaussian_disc_probability(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov, double radius) {
+  if (!(radius > 0.0) || !std::isfinite(radius) || !mean.allFinite()) return 0.0;
+  // Eigen-decomposition of the symmetric part, in closed form.
+  const double a = cov(0, 0), c = cov(1, 1), b = 0.5 * (cov(0, 1) + cov(1, 0));
+  double half_diff = 0.5 * (a - c), mid = 0.5 * (a + c);
+  double rad = std::hypot(half_diff, b);
+  double l_major = mid + rad, l_minor = mid - rad;
+  double phi = 0.5 * std::atan2(2.0 * b, a - c);  // direction of the major axis
+  if (!std::isfinite(l_major) || !std::isfinite(l_minor) || !std::isfinite(phi)) {
+    // A non-finite covariance says nothing about where the person is.
+    return 0.0;
+  }
+  l_major = std::max(l_major, 0.0);
+  l_minor = std::max(l_minor, 0.0);
+  const double cs = std::cos(phi), sn = std::sin(phi);
+  const double mb = cs * mean.x() + sn * mean.y();   // along the major (wide) axis
+  const double ma = -sn * mean.x() + cs * mean.y();  // along the minor (narrow) axis
+  const double sb = std::sqrt(l_major), sa = std::sqrt(l_minor);
+  const double R = radius;
+
+  const double rho = mean.norm();
+  if (rho - R > kTail * sb) return 0.0;
+  if (R - rho > kTail * sb) return 1.0;
+
+  // Point masses: a degenerate axis makes the integral a lookup.
+  const double tiny = 1e-9 * R;
+  if (sb <= tiny) return rho < R ? 1.0 : (rho == R ? 0.5 : 0.0);
+  if (sa <= tiny) {
+    if (std::abs(ma) >= R) return 0.0;
+    const Integrand f{R, ma, 1.0, mb, sb};
+    return f.chord(std::sqrt(R * R - ma * ma));
+  }
+
+  const double xlo = std::max(-R, ma - kTail * sa), xhi = std::min(R, ma + kTail * sa);
+  if (xhi <= xlo) return 0.0;
+  const Integrand f{R, ma, sa, mb, sb};
+  // The narrow Gaussian is at least sa / R wide in θ; ten nodes integrate a
+  // Gaussian over a panel of 4 widths to ~1e-10.
+  const double max_panel = 4.0 * sa / R;
+  Breakpoints bp(std::asin(std::clamp(xlo / R, -1.0, 1.0)), std::asin(std::clamp(xhi / R, -1.0, 1.0)), max_panel);
+  // Panels of at most 4σa/R resolve the narrow Gaussian everywhere in the window;
+  // the chord CDF's steps get breakpoints of their own only where they are
+  // much narrower than a panel (near the poles, θ* → 0).
+  const double window = bp.width();
+  const double amb = std::abs(mb);
+  if (amb < R + 5.0 * sb) {
+    // Width in θ of the chord CDF's step where the chord half-length equals |mb|.
+    const double s_star = std::sqrt(std::max(0.0, 1.0 - std::min(1.0, amb / R) * std::min(1.0, amb / R)));
+    const double step = sb / (R * std::max(s_star, 0.05));
+    if (4.0 * step < max_panel && 6.0 * step < window) {
+      for (double k : {-5.0, -2.0, 0.0, 2.0, 5.0}) bp.add_h(amb + k * sb, R);
+    }
+  }
+  return std::clamp(bp.integrate(f), 0.0, 1.0);
+}
+
+}  // namespace carenav::planning

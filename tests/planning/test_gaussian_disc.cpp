@@ -1,0 +1,153 @@
+// The Gaussian mass of a disc against independent references: a Monte Carlo
+// count (the DESIGN §4.4 requirement, ≤ 1e-3 absolute) and, for isotropic
+// covariances, the exact non-central χ² distribution (2 degrees of freedom).
+#include <cmath>
+#include <limits>
+#include <cstdint>
+#include <cstdio>
+#include <numbers>
+
+#include <boost/math/distributions/non_central_chi_squared.hpp>
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include "carenav/planning/collision/gaussian_disc.hpp"
+
+namespace carenav::planning {
+namespace {
+
+Eigen::Matrix2d covariance(double sigma_major, double ratio, double angle) {
+  const Eigen::Rotation2Dd rot(angle);
+  const Eigen::Matrix2d d = Eigen::Vector2d(sigma_major * sigma_major, sigma_major * sigma_major * ratio * ratio).asDiagonal();
+  return rot.toRotationMatrix() * d * rot.toRotationMatrix().transpose();
+}
+
+double radical_inverse(std::uint32_t i, std::uint32_t base) {
+  double f = 1.0, r = 0.0;
+  while (i > 0) {
+    f /= base;
+    r += f * (i % base);
+    i /= base;
+  }
+  return r;
+}
+
+/// Quasi-Monte Carlo count: Halton points (bases 2, 3) through Box–Muller. It
+/// samples the Gaussian and counts hits like plain Monte Carlo — independent of
+/// the function's quadrature — but its error falls about as N^(−3/4) instead of
+/// N^(−1/2): 2^18 points give a reference good to ~2e-4.
+double monte_carlo(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov, double radius, std::uint32_t n) {
+  const Eigen::Matrix2d L = cov.llt().matrixL();
+  std::uint32_t inside = 0;
+  for (std::uint32_t i = 1; i <= n; ++i) {
+    const double r = std::sqrt(-2.0 * std::log(radical_inverse(i, 2)));
+    const double a = 2.0 * std::numbers::pi * radical_inverse(i, 3);
+    const Eigen::Vector2d d = mean + L * Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
+    inside += d.squaredNorm() < radius * radius ? 1u : 0u;
+  }
+  return static_cast<double>(inside) / n;
+}
+
+TEST(GaussianDisc, MatchesMonteCarloOverMeansCovariancesAndRadii) {
+  constexpr std::uint32_t kSamples = 1u << 18;
+  int cases = 0;
+  double worst = 0.0;
+  for (double radius : {0.3, 0.75}) {
+    for (double sigma : {0.03, 0.2, 0.8}) {
+      for (double ratio : {1.0, 0.2}) {
+        for (double angle : {0.0, 0.9}) {
+          for (const Eigen::Vector2d& unit : {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.6, 0.5), Eigen::Vector2d(1.0, 0.0),
+                                              Eigen::Vector2d(0.9, 0.9)}) {
+            const Eigen::Vector2d mean = unit * radius;
+            const Eigen::Matrix2d cov = covariance(sigma, ratio, angle);
+            const double p = gaussian_disc_probability(mean, cov, radius);
+            const double mc = monte_carlo(mean, cov, radius, kSamples);
+            EXPECT_NEAR(p, mc, 1e-3) << "radius " << radius << " sigma " << sigma << " ratio " << ratio << " angle " << angle
+                                     << " mean (" << mean.transpose() << ")";
+            worst = std::max(worst, std::abs(p - mc));
+            ++cases;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cases, 96);
+  std::printf("worst |P - P_qmc| over %d cases: %.2e\n", cases, worst);
+}
+
+TEST(GaussianDisc, IsotropicEqualsNonCentralChiSquared) {
+  // |d|²/σ² ~ χ'²(2, |μ|²/σ²) for Σ = σ² I: an exact reference.
+  for (double sigma : {0.01, 0.05, 0.3, 1.0, 3.0}) {
+    for (double radius : {0.2, 0.6}) {
+      for (double dist : {0.0, 0.1, 0.59, 0.6, 0.61, 1.0, 2.0}) {
+        const double lambda = dist * dist / (sigma * sigma);
+        const double x = radius * radius / (sigma * sigma);
+        double exact = 0.0;
+        if (lambda == 0.0) exact = 1.0 - std::exp(-x / 2.0);
+        else exact = boost::math::cdf(boost::math::non_central_chi_squared_distribution<double>(2.0, lambda), x);
+        const Eigen::Vector2d mean(dist * 0.6, dist * 0.8);
+        EXPECT_NEAR(gaussian_disc_probability(mean, sigma * sigma * Eigen::Matrix2d::Identity(), radius), exact, 1e-6)
+            << "sigma " << sigma << " radius " << radius << " distance " << dist;
+      }
+    }
+  }
+}
+
+TEST(GaussianDisc, InvariantUnderRotationAndReflection) {
+  const Eigen::Matrix2d cov = covariance(0.25, 0.4, 0.3);
+  const Eigen::Vector2d mean(0.4, -0.2);
+  const double p = gaussian_disc_probability(mean, cov, 0.5);
+  for (double a : {0.5, 1.7, -2.4}) {
+    const Eigen::Matrix2d r = Eigen::Rotation2Dd(a).toRotationMatrix();
+    EXPECT_NEAR(gaussian_disc_probability(r * mean, r * cov * r.transpose(), 0.5), p, 1e-9);
+  }
+  EXPECT_NEAR(gaussian_disc_probability(-mean, cov, 0.5), p, 1e-9);
+}
+
+TEST(GaussianDisc, FarInsideAndFarOutsideAreExact) {
+  const Eigen::Matrix2d cov = 0.01 * Eigen::Matrix2d::Identity();
+  EXPECT_EQ(gaussian_disc_probability({5.0, 0.0}, cov, 0.5), 0.0);
+  EXPECT_EQ(gaussian_disc_probability({0.0, 0.0}, cov, 5.0), 1.0);
+}
+
+TEST(GaussianDisc, PointMassesAndDegenerateAxes) {
+  const Eigen::Matrix2d zero = Eigen::Matrix2d::Zero();
+  EXPECT_EQ(gaussian_disc_probability({0.2, 0.0}, zero, 0.5), 1.0);
+  EXPECT_EQ(gaussian_disc_probability({0.7, 0.0}, zero, 0.5), 0.0);
+  // Variance along x only: P = P(|x| < R) at y = 0.
+  Eigen::Matrix2d line = Eigen::Matrix2d::Zero();
+  line(0, 0) = 0.04;
+  const double expected = std::erf(0.5 / (0.2 * std::sqrt(2.0)));
+  EXPECT_NEAR(gaussian_disc_probability({0.0, 0.0}, line, 0.5), expected, 1e-9);
+  // Mean off the line by more than the radius: the line misses the disc.
+  EXPECT_EQ(gaussian_disc_probability({0.0, 0.6}, line, 0.5), 0.0);
+}
+
+TEST(GaussianDisc, BadInputNeverGivesNaN) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const Eigen::Matrix2d cov = 0.04 * Eigen::Matrix2d::Identity();
+  EXPECT_EQ(gaussian_disc_probability({nan, 0.0}, cov, 0.5), 0.0);
+  EXPECT_EQ(gaussian_disc_probability({0.0, 0.0}, cov, 0.0), 0.0);
+  EXPECT_EQ(gaussian_disc_probability({0.0, 0.0}, cov, -1.0), 0.0);
+  EXPECT_EQ(gaussian_disc_probability({0.0, 0.0}, cov, nan), 0.0);
+  Eigen::Matrix2d bad = cov;
+  bad(0, 1) = nan;
+  EXPECT_EQ(gaussian_disc_probability({0.0, 0.0}, bad, 0.5), 0.0);
+  bad = cov;
+  bad(0, 0) = inf;
+  EXPECT_EQ(gaussian_disc_probability({0.0, 0.0}, bad, 0.5), 0.0);
+  // Not positive semi-definite: the negative eigenvalue is clamped to zero.
+  Eigen::Matrix2d indefinite;
+  indefinite << 0.04, 0.0, 0.0, -0.01;
+  const double p = gaussian_disc_probability({0.0, 0.0}, indefinite, 0.5);
+  EXPECT_FALSE(std::isnan(p));
+  EXPECT_NEAR(p, std::erf(0.5 / (0.2 * std::sqrt(2.0))), 1e-9);
+  // A huge covariance: the density is flat over the disc, P ≈ area / (2π σ²).
+  const double big = 1e6;
+  EXPECT_NEAR(gaussian_disc_probability({0.0, 0.0}, big * Eigen::Matrix2d::Identity(), 0.5), 0.25 / (2.0 * big), 1e-9);
+}
+
+}  // namespace
+}  // namespace carenav::planning
