@@ -35,5 +35,7 @@ carenav_module(planning
     src/dwa.cpp
     src/prediction/intention_model.cpp
     src/collision/gaussian_disc.cpp
+    src/collision/robot_uncertainty.cpp
+    src/collision/people_collision.cpp
   PUBLIC_DEPS carenav::core ${CARENAV_PLANNING_ESTIMATION}
   PRIVATE_DEPS Boost::headers)

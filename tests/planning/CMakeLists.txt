@@ -20,6 +20,6 @@ carenav_test(test_planning_no_alloc
 # The uncertainty models of the probabilistic planner (DESIGN §4.3–4.4); the Monte
 # Carlo reference makes this one a few seconds long, so it is its own executable.
 carenav_test(test_planning_uncertainty
-  SOURCES test_intention_model.cpp test_gaussian_disc.cpp
+  SOURCES test_intention_model.cpp test_gaussian_disc.cpp test_people_collision.cpp
   LIBS carenav::planning
   LABELS planning)

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <limits>
+#include <vector>
 #include <new>
 
 #include "carenav/planning/astar.hpp"
@@ -80,6 +82,38 @@ TEST(NoAllocation, GoalsAndAStar) {
     allocations = static_cast<long>(c.scope.count());
   }
   EXPECT_EQ(allocations, 0);
+}
+
+}  // namespace
+}  // namespace carenav::planning
+
+#include "carenav/planning/collision/people_collision.hpp"
+
+namespace carenav::planning {
+namespace {
+
+TEST(NoAllocation, PeopleCollisionPredictAndEvaluate) {
+  PeopleCollisionModel m(PeopleCollisionConfig{}, 30, 0.1, 16);
+  TrajectoryBatch b(21, 30, 0.1);
+  for (int i = 0; i < 21; ++i) b.set_arc(i, {0.0, 0.0, 0.0}, 0.6, -1.0 + 0.1 * i);
+  std::vector<PersonEstimate> people(12);
+  for (std::size_t j = 0; j < people.size(); ++j) {
+    people[j].p_map = {1.0 + 0.3 * static_cast<double>(j), 0.5 - 0.1 * static_cast<double>(j)};
+    people[j].v_map = {-0.5, 0.1};
+  }
+  people[3].v_map.x() = std::numeric_limits<double>::quiet_NaN();  // the repair path too
+  std::vector<double> step(21 * 30), beyond(21);
+  long allocations = 0;
+  {
+    Counting c;
+    for (int cycle = 0; cycle < 5; ++cycle) {
+      m.predict(people, 0.05 * cycle);
+      m.evaluate(b, {0.0, 0.0, 0.0}, PoseCovariance::Identity() * 1e-3, 0.4, true, step, beyond);
+    }
+    allocations = static_cast<long>(c.scope.count());
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GT(m.last_integrals(), 0u);
 }
 
 }  // namespace

@@ -1,0 +1,211 @@
+// Collision probability of trajectories with predicted people (DESIGN §4.3–4.4).
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "carenav/planning/collision/gaussian_disc.hpp"
+#include "carenav/planning/collision/people_collision.hpp"
+
+namespace carenav::planning {
+namespace {
+
+constexpr int kSteps = 30;
+constexpr double kDt = 0.1;
+
+/// Three straight-ish commands from the origin facing +x: ahead, left turn, right turn.
+TrajectoryBatch three_commands(double v = 0.8) {
+  TrajectoryBatch b(3, kSteps, kDt);
+  const Pose2 start{0.0, 0.0, 0.0};
+  b.set_arc(0, start, v, 0.0);
+  b.set_arc(1, start, v, 1.0);
+  b.set_arc(2, start, v, -1.0);
+  return b;
+}
+
+PersonEstimate person(double x, double y, double vx, double vy, double sigma = 0.05) {
+  PersonEstimate p;
+  p.id = 1;
+  p.p_map = {x, y};
+  p.v_map = {vx, vy};
+  p.cov = Eigen::Matrix4d::Identity() * sigma * sigma;
+  p.radius = 0.25;
+  return p;
+}
+
+struct Result {
+  std::vector<double> step, beyond;
+  double trajectory(int i) const {
+    double survive = 1.0;
+    for (int k = 0; k < kSteps; ++k) survive *= 1.0 - step[static_cast<std::size_t>(i * kSteps + k)];
+    return 1.0 - survive;
+  }
+};
+
+Result run(PeopleCollisionModel& m, const TrajectoryBatch& b, const std::vector<PersonEstimate>& people,
+           bool unexplored = false, PoseCovariance P0 = PoseCovariance::Identity() * 1e-4) {
+  m.predict(people, 0.0);
+  Result r;
+  r.step.assign(static_cast<std::size_t>(b.count * b.steps), -1.0);
+  r.beyond.assign(static_cast<std::size_t>(b.count), -1.0);
+  m.evaluate(b, {0.0, 0.0, 0.0}, P0, 0.3, unexplored, r.step, r.beyond);
+  return r;
+}
+
+TEST(PeopleCollision, HeadOnPersonMakesTheStraightTrajectoryTheRiskiest) {
+  PeopleCollisionModel m(PeopleCollisionConfig{}, kSteps, kDt, 8);
+  const auto b = three_commands();
+  const Result r = run(m, b, {person(3.0, 0.0, -1.0, 0.0)});
+  EXPECT_GT(r.trajectory(0), 0.9);
+  EXPECT_LT(r.trajectory(1), r.trajectory(0));
+  EXPECT_LT(r.trajectory(2), r.trajectory(0));
+  // Symmetric set-up: turning left and right are equally risky.
+  EXPECT_NEAR(r.trajectory(1), r.trajectory(2), 1e-9);
+  for (double p : r.step) {
+    EXPECT_GE(p, 0.0);
+    EXPECT_LE(p, 1.0);
+  }
+}
+
+TEST(PeopleCollision, StepProbabilityIsTheDiscMassOfTheCombinedGaussian) {
+  PeopleCollisionConfig cfg;
+  cfg.intention = PeopleCollisionConfig::Intention::kFixedBeta;
+  cfg.beta = 0.0;
+  cfg.q = 0.2;
+  cfg.robot.alpha_trans = 0.0;
+  cfg.robot.min_sigma_xy = 0.0;
+  PeopleCollisionModel m(cfg, kSteps, kDt, 4);
+  const auto b = three_commands(0.5);
+  const PersonEstimate p = person(2.0, 0.3, 0.0, 0.0, 0.1);
+  PoseCovariance P0 = PoseCovariance::Zero();
+  P0(0, 0) = P0(1, 1) = 0.01;
+  const Result r = run(m, b, {p}, false, P0);
+  const int k = 19;  // t = 2 s, robot at (1, 0)
+  const double t = (k + 1) * kDt;
+  Eigen::Matrix2d S = 0.01 * Eigen::Matrix2d::Identity() + 0.01 * Eigen::Matrix2d::Identity() * (1.0 + t * t) +
+                      cfg.q * t * t * t / 3.0 * Eigen::Matrix2d::Identity();
+  const double expected = gaussian_disc_probability(p.p_map - Eigen::Vector2d(b.x[b.at(0, k)], b.y[b.at(0, k)]), S, 0.55);
+  EXPECT_NEAR(r.step[static_cast<std::size_t>(k)], expected, 1e-12);
+}
+
+TEST(PeopleCollision, FarPeopleAreRuledOutWithoutIntegrals) {
+  PeopleCollisionModel m(PeopleCollisionConfig{}, kSteps, kDt, 8);
+  const auto b = three_commands();
+  const Result r = run(m, b, {person(40.0, 0.0, 0.0, 0.0), person(0.0, -35.0, 0.0, 0.2)});
+  EXPECT_EQ(m.last_integrals(), 0u);
+  for (double p : r.step) EXPECT_EQ(p, 0.0);
+}
+
+TEST(PeopleCollision, PruningDoesNotChangeTheAnswer) {
+  PeopleCollisionConfig pruned, exhaustive;
+  exhaustive.cutoff_sigma = 1e6;
+  PeopleCollisionModel a(pruned, kSteps, kDt, 8), c(exhaustive, kSteps, kDt, 8);
+  const auto b = three_commands();
+  const std::vector<PersonEstimate> people{person(3.0, 0.5, -0.8, 0.0), person(1.5, 2.5, 0.0, -1.0),
+                                           person(6.0, -2.0, 0.3, 0.3)};
+  const Result ra = run(a, b, people), rc = run(c, b, people);
+  EXPECT_LT(a.last_integrals(), c.last_integrals());
+  for (std::size_t i = 0; i < ra.step.size(); ++i) EXPECT_NEAR(ra.step[i], rc.step[i], 1e-8) << i;
+}
+
+TEST(PeopleCollision, ConstantVelocityReachesFurtherThanTheMarginalIntention) {
+  // A person walking across, ahead of the robot's path end: constant velocity
+  // (β = 0) brings them into the path; a person who may slow down (β
+  // marginalised) is less likely to be there.
+  PeopleCollisionConfig cv, marginal;
+  cv.intention = PeopleCollisionConfig::Intention::kFixedBeta;
+  cv.beta = 0.0;
+  PeopleCollisionModel a(cv, kSteps, kDt, 4), c(marginal, kSteps, kDt, 4);
+  const auto b = three_commands();
+  const std::vector<PersonEstimate> people{person(2.4, 3.0, 0.0, -1.2)};
+  EXPECT_GT(run(a, b, people).trajectory(0), run(c, b, people).trajectory(0));
+}
+
+TEST(PeopleCollision, UnexploredTimesSeeContactBeyondTheHorizon) {
+  PeopleCollisionModel m(PeopleCollisionConfig{}, kSteps, kDt, 4);
+  const auto b = three_commands(0.8);  // straight: ends at x = 2.4 after 3 s
+  const std::vector<PersonEstimate> ahead{person(4.0, 0.0, 0.0, 0.0)};
+  const Result on = run(m, b, ahead, true), off = run(m, b, ahead, false);
+  // Earliest contact: the 1.6 m gap less the 0.55 m contact radius, closing at
+  // 0.8 + 1.8 m/s; then the model's probability at that time, robot moved on.
+  const double tau = (4.0 - 2.4 - 0.55) / (0.8 + 1.8);
+  const PeopleCollisionConfig cfg;
+  IntentionPriorConfig prior;
+  const auto betas = stratified_beta_samples(prior);
+  PersonState4 x;
+  x.p = {4.0, 0.0};
+  x.cov = ahead[0].cov;
+  const Gaussian2 g = predict_position(x, intention_moments(3.0 + tau, betas), cfg.q);
+  const double rx = 2.4 + 0.8 * tau;
+  const Eigen::Matrix2d Sr = robot_position_covariance(PoseCovariance::Identity() * 1e-4, rx, 0.0, 0.8 * (3.0 + tau), cfg.robot);
+  const double expected = gaussian_disc_probability(g.mean - Eigen::Vector2d(rx, 0.0), g.cov + Sr, 0.55);
+  EXPECT_NEAR(on.beyond[0], expected, 2e-3);  // the moments are interpolated in 0.05 s steps
+  EXPECT_GT(on.beyond[0], 0.01);
+  EXPECT_EQ(off.beyond[0], 0.0);
+  // The turning trajectories end facing away from the person: less risk later.
+  EXPECT_LT(on.beyond[1], on.beyond[0]);
+  // Nobody there: nothing beyond either.
+  const Result empty = run(m, b, {}, true);
+  EXPECT_EQ(empty.beyond[0], 0.0);
+}
+
+TEST(PeopleCollision, BadTracksNeverGiveNaN) {
+  PeopleCollisionModel m(PeopleCollisionConfig{}, kSteps, kDt, 8);
+  const auto b = three_commands();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<PersonEstimate> people;
+  people.push_back(person(nan, 0.0, 0.0, 0.0));  // skipped
+  people.push_back(person(2.0, 0.0, nan, 0.0));  // standing, wide velocity σ
+  PersonEstimate indefinite = person(2.0, 1.0, 0.0, 0.0);
+  indefinite.cov(0, 0) = -1.0;
+  people.push_back(indefinite);
+  PersonEstimate huge = person(1.0, -1.0, 0.0, 0.0);
+  huge.cov *= 1e12;
+  people.push_back(huge);
+  PersonEstimate inf_cov = person(1.0, 1.0, 0.0, 0.0);
+  inf_cov.cov(1, 1) = std::numeric_limits<double>::infinity();
+  people.push_back(inf_cov);
+  PoseCovariance bad_pose = PoseCovariance::Identity();
+  bad_pose(2, 2) = nan;
+  const Result r = run(m, b, people, true, bad_pose);
+  EXPECT_EQ(m.people(), 4);
+  EXPECT_EQ(m.skipped_people(), 1u);
+  EXPECT_EQ(m.repaired_people(), 3u);
+  for (double p : r.step) {
+    ASSERT_FALSE(std::isnan(p));
+    EXPECT_GE(p, 0.0);
+    EXPECT_LE(p, 1.0);
+  }
+  for (double p : r.beyond) ASSERT_FALSE(std::isnan(p));
+}
+
+TEST(PeopleCollision, PersonInsideTheFootprintIsCertainContact) {
+  PeopleCollisionModel m(PeopleCollisionConfig{}, kSteps, kDt, 2);
+  const auto b = three_commands(0.0);
+  const Result r = run(m, b, {person(0.1, 0.0, 0.0, 0.0)});
+  EXPECT_GT(r.step[0], 0.999);
+  EXPECT_GT(r.trajectory(0), 0.999);
+}
+
+TEST(PeopleCollision, MorePeopleThanCapacityAreCountedNotStored) {
+  PeopleCollisionModel m(PeopleCollisionConfig{}, kSteps, kDt, 2);
+  m.predict(std::vector<PersonEstimate>{person(1, 0, 0, 0), person(2, 0, 0, 0), person(3, 0, 0, 0)}, 0.0);
+  EXPECT_EQ(m.people(), 2);
+  EXPECT_EQ(m.skipped_people(), 1u);
+}
+
+TEST(PeopleCollision, ConfigValidationNamesTheField) {
+  PeopleCollisionConfig cfg;
+  cfg.q = -1.0;
+  cfg.prior.samples = 0;
+  EXPECT_THROW(PeopleCollisionModel(cfg, kSteps, kDt, 2), ConfigError);
+  Validator v;
+  cfg.validate(v);
+  ASSERT_EQ(v.issues().size(), 2u);
+  EXPECT_EQ(v.issues()[0].key, "prior.samples");
+  EXPECT_EQ(v.issues()[1].key, "q");
+}
+
+}  // namespace
+}  // namespace carenav::planning
