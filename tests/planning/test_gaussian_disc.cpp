@@ -87,9 +87,23 @@ TEST(GaussianDisc, IsotropicEqualsNonCentralChiSquared) {
         if (lambda == 0.0) exact = 1.0 - std::exp(-x / 2.0);
         else exact = boost::math::cdf(boost::math::non_central_chi_squared_distribution<double>(2.0, lambda), x);
         const Eigen::Vector2d mean(dist * 0.6, dist * 0.8);
-        EXPECT_NEAR(gaussian_disc_probability(mean, sigma * sigma * Eigen::Matrix2d::Identity(), radius), exact, 1e-6)
+        EXPECT_NEAR(gaussian_disc_probability(mean, sigma * sigma * Eigen::Matrix2d::Identity(), radius), exact, 1e-5)
             << "sigma " << sigma << " radius " << radius << " distance " << dist;
       }
+    }
+  }
+}
+
+TEST(GaussianDisc, SeriesAndQuadratureAgreeWhereTheySwitch) {
+  // σ_min = 2·radius switches from the quadrature to the wide-Gaussian series.
+  const double radius = 0.5, s = 2.0 * radius;
+  for (double ratio : {1.0, 0.5}) {
+    for (double d : {0.0, 0.5, 1.5, 3.0}) {
+      const auto cov = [&](double f) { return covariance(s * f / ratio, ratio, 0.4); };
+      const Eigen::Vector2d mean(d, 0.3 * d);
+      EXPECT_NEAR(gaussian_disc_probability(mean, cov(1.0 - 1e-9), radius),
+                  gaussian_disc_probability(mean, cov(1.0 + 1e-9), radius), 1e-5)
+          << "ratio " << ratio << " distance " << d;
     }
   }
 }

@@ -2,7 +2,7 @@
 // The probability that a 2-D Gaussian point lies inside a disc (DESIGN §4.4):
 // the relative position d = person − robot ~ N(μ, Σ) collides when |d| < r_robot
 // + r_person. There is no closed form for anisotropic Σ; this integrates it in
-// one dimension to better than 1e-6 absolute, in a fixed number of operations.
+// one dimension, in a bounded number of operations.
 #include <Eigen/Core>
 
 namespace carenav::planning {
@@ -14,7 +14,9 @@ namespace carenav::planning {
 /// x = radius·sin θ to remove the square-root end points, piecewise
 /// Gauss–Legendre between breakpoints placed where the integrand changes fast
 /// (the narrow Gaussian's peak, the chord CDF's steps). Far from the boundary
-/// (8σ) it returns 0 or 1 directly.
+/// (7σ) it returns 0 or 1 directly; for a Gaussian much wider than the disc
+/// (σ_min ≥ 2·radius) a three-term Taylor series of the density's mean over the
+/// disc replaces the quadrature. Accuracy ≤ 1e-5 absolute in every regime.
 ///
 /// Degenerate input: radius ≤ 0 → 0; a covariance with negative or non-finite
 /// eigenvalues is clamped to ≥ 0 (a point mass along that axis); non-finite mean
