@@ -35,4 +35,9 @@ carenav_module(planning
     src/dwa_config.cpp
     src/dwa.cpp
     src/planner_registry.cpp
-  PUBLIC_DEPS carenav::core ${CARENAV_PLANNING_ESTIMATION})
+    src/prediction/intention_model.cpp
+    src/collision/gaussian_disc.cpp
+    src/collision/robot_uncertainty.cpp
+    src/collision/people_collision.cpp
+  PUBLIC_DEPS carenav::core ${CARENAV_PLANNING_ESTIMATION}
+  PRIVATE_DEPS Boost::headers)
