@@ -6,3 +6,4 @@ carenav_test(test_estimation
     test_obstacle_layer.cpp
     test_estimation_pipeline.cpp
   LIBS carenav::estimation carenav_test_alloc_hook)
+add_subdirectory(people)

@@ -1,0 +1,207 @@
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "allocation_counter.hpp"
+#include "carenav/estimation/people/people_tracker.hpp"
+#include "synthetic_scan.hpp"
+
+namespace carenav::estimation::people {
+namespace {
+
+using carenav::testing::Scene;
+constexpr std::size_t kBeams = 1081;
+const double kFov = 270.0 * M_PI / 180.0;
+constexpr TimeNs kPeriod = 66'666'667;  // 15 Hz
+
+struct World {
+  Scene room;
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> people;  // start, velocity
+  World() {
+    room.add_box(-3.0, -5.0, 12.0, 5.0);
+    room.walls.push_back({{6.0, 3.0}, {7.5, 3.0}});  // furniture
+    people.push_back({{1.0, 2.0}, {0.9, -0.3}});
+    people.push_back({{8.0, -3.0}, {-0.6, 0.5}});
+  }
+  Eigen::Vector2d at(std::size_t i, double t) const { return people[i].first + people[i].second * t; }
+  Scene scene(double t) const {
+    Scene s = room;
+    for (std::size_t i = 0; i < people.size(); ++i) {
+      const double h = std::atan2(people[i].second.y(), people[i].second.x());
+      s.add_person(at(i, t), h, 0.22, 0.3 * std::sin(5.0 * t + static_cast<double>(i)));
+    }
+    return s;
+  }
+};
+
+PeopleTrackerConfig config(TrackerMode mode) {
+  PeopleTrackerConfig c;
+  c.mode = mode;
+  c.beams = static_cast<int>(kBeams);
+  c.laser_x = 0.2;  // mounted ahead of the base centre
+  return c;
+}
+
+// Runs `steps` scans of the world with the robot driving slowly; returns the last tracks.
+std::vector<PersonTrack> run(PeopleTracker& tr, const World& w, int steps, bool check_labels) {
+  LaserScan scan = carenav::testing::make_scan(kBeams, kFov);
+  std::mt19937 rng(3);
+  std::vector<std::uint32_t> labels(w.people.size(), 0);
+  std::vector<PersonTrack> last;
+  for (int k = 0; k < steps; ++k) {
+    const double t = k * to_seconds(kPeriod);
+    const Pose2 X_map_base{0.3 * t, 0.0, 0.05 * t};
+    const Pose2 X_map_laser = X_map_base.compose({0.2, 0.0, 0.0});
+    carenav::testing::cast(w.scene(t), X_map_laser, scan, 0.01, &rng);
+    const auto out = tr.update(scan, X_map_base, k * kPeriod);
+    EXPECT_EQ(tr.last_reject(), ScanReject::kNone);
+    last.assign(out.begin(), out.end());
+    for (const auto& x : out) {
+      EXPECT_TRUE(x.p.allFinite() && x.v.allFinite() && x.cov.allFinite() && std::isfinite(x.weight));
+    }
+    if (check_labels && k >= 15) {
+      for (std::size_t i = 0; i < w.people.size(); ++i) {
+        const PersonTrack* best = nullptr;
+        for (const auto& x : out)
+          if ((x.p - w.at(i, t)).norm() < 0.35) best = &x;
+        EXPECT_NE(best, nullptr) << "person " << i << " untracked at scan " << k;
+        if (best == nullptr) continue;
+        if (labels[i] == 0) labels[i] = best->label;
+        EXPECT_EQ(best->label, labels[i]) << "person " << i << " changed label at scan " << k;
+      }
+    }
+  }
+  return last;
+}
+
+TEST(PeopleTracker, PhdLegsClustersWithMapTracksTwoWalkers) {
+  const World w;
+  PeopleTracker tr(config(TrackerMode::kPhdLegsClusters));
+  tr.set_map(carenav::testing::wall_map(w.room, -4.0, -6.0, 13.0, 6.0));
+  ASSERT_TRUE(tr.has_map());
+  const auto last = run(tr, w, 60, true);
+  EXPECT_EQ(last.size(), 2u);
+  EXPECT_GT(tr.cluster_stats().points_static, 10000u);
+  EXPECT_EQ(tr.stats().scans_accepted, 60u);
+}
+
+TEST(PeopleTracker, PhdLegsClustersWithOnlineGrid) {
+  const World w;
+  PeopleTracker tr(config(TrackerMode::kPhdLegsClusters));
+  const auto last = run(tr, w, 60, true);
+  EXPECT_EQ(last.size(), 2u);
+}
+
+TEST(PeopleTracker, PhdLegsOnly) {
+  const World w;
+  PeopleTracker tr(config(TrackerMode::kPhdLegs));
+  const auto last = run(tr, w, 60, false);
+  EXPECT_GE(last.size(), 2u);
+}
+
+TEST(PeopleTracker, NnKalmanBaseline) {
+  const World w;
+  PeopleTracker tr(config(TrackerMode::kNnKalman));
+  const auto last = run(tr, w, 60, false);
+  EXPECT_GE(last.size(), 2u);
+  EXPECT_GT(tr.nn_stats().updates, 60u);
+}
+
+TEST(PeopleTracker, RejectsBadScansWithAReasonAndNeverEmitsNan) {
+  const World w;
+  PeopleTracker tr(config(TrackerMode::kPhdLegsClusters));
+  LaserScan scan = carenav::testing::make_scan(kBeams, kFov);
+  carenav::testing::cast(w.scene(0.0), {0.2, 0.0, 0.0}, scan);
+  tr.update(scan, {}, 10 * kPeriod);
+  EXPECT_EQ(tr.last_reject(), ScanReject::kNone);
+
+  LaserScan short_scan = carenav::testing::make_scan(768, kFov);
+  tr.update(short_scan, {}, 11 * kPeriod);
+  EXPECT_EQ(tr.last_reject(), ScanReject::kBeamCount);
+  tr.update(scan, {}, 9 * kPeriod);
+  EXPECT_EQ(tr.last_reject(), ScanReject::kTimeBackwards);
+  tr.update(scan, {}, 10 * kPeriod);
+  EXPECT_EQ(tr.last_reject(), ScanReject::kTimeRepeated);
+  tr.update(scan, {std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0}, 12 * kPeriod);
+  EXPECT_EQ(tr.last_reject(), ScanReject::kBadPose);
+  LaserScan broken = scan;
+  broken.angle_increment = std::numeric_limits<float>::quiet_NaN();
+  tr.update(broken, {}, 12 * kPeriod);
+  EXPECT_EQ(tr.last_reject(), ScanReject::kBadGeometry);
+  EXPECT_STREQ(to_string(ScanReject::kTimeBackwards), "timestamp earlier than the previous scan");
+
+  // Bad beams everywhere: a third NaN, some inf, zeros and max-range.
+  for (int k = 0; k < 40; ++k) {
+    carenav::testing::cast(w.scene(k * 0.066), {0.2, 0.0, 0.0}, scan);
+    for (std::size_t i = 0; i < kBeams; ++i) {
+      if (i % 3 == 0) scan.ranges[i] = std::numeric_limits<float>::quiet_NaN();
+      if (i % 7 == 0) scan.ranges[i] = std::numeric_limits<float>::infinity();
+      if (i % 11 == 0) scan.ranges[i] = 0.0f;
+      if (i % 13 == 0) scan.ranges[i] = scan.range_max;
+    }
+    for (const auto& t : tr.update(scan, {}, (13 + k) * kPeriod)) {
+      EXPECT_TRUE(t.p.allFinite() && t.v.allFinite() && t.cov.allFinite() && std::isfinite(t.weight));
+    }
+    EXPECT_EQ(tr.last_reject(), ScanReject::kNone);
+  }
+  const auto& s = tr.stats();
+  EXPECT_EQ(s.rejected_beam_count, 1u);
+  EXPECT_EQ(s.rejected_time_backwards, 1u);
+  EXPECT_EQ(s.rejected_time_repeated, 1u);
+  EXPECT_EQ(s.rejected_bad_pose, 1u);
+  EXPECT_EQ(s.rejected_bad_geometry, 1u);
+  EXPECT_EQ(s.scans_accepted, 41u);
+  EXPECT_GT(s.beams.nan, 40u * 250u);
+  EXPECT_GT(s.beams.inf, 40u * 100u);
+  EXPECT_GT(s.beams.below_min, 40u * 50u);
+  EXPECT_GT(s.beams.max_range, 40u * 50u);
+}
+
+TEST(PeopleTracker, ConfigValidationNamesTheKey) {
+  PeopleTrackerConfig c;
+  c.phd.p_detect = 2.0;
+  c.legs.min_points = 0;
+  Validator v;
+  c.validate(v);
+  ASSERT_EQ(v.issues().size(), 2u);
+  EXPECT_EQ(v.issues()[0].key, "legs.min_points");
+  EXPECT_EQ(v.issues()[1].key, "phd.p_detect");
+  EXPECT_THROW(PeopleTracker{c}, ConfigError);
+  TrackerMode m{};
+  EXPECT_TRUE(parse_tracker_mode("nn_kalman", m));
+  EXPECT_EQ(m, TrackerMode::kNnKalman);
+  EXPECT_FALSE(parse_tracker_mode("kalman", m));
+}
+
+// Zero heap allocations per scan after the first update, in every mode.
+void expect_no_allocation(TrackerMode mode, bool with_map) {
+  const World w;
+  PeopleTracker tr(config(mode));
+  if (with_map) tr.set_map(carenav::testing::wall_map(w.room, -4.0, -6.0, 13.0, 6.0));
+  // Scans prepared beforehand: the ray caster allocates.
+  std::vector<LaserScan> scans;
+  for (int k = 0; k < 80; ++k) {
+    LaserScan scan = carenav::testing::make_scan(kBeams, kFov);
+    carenav::testing::cast(w.scene(k * 0.066), {0.2 + 0.02 * k, 0.0, 0.0}, scan);
+    if (k % 10 == 5) scan.ranges[100] = std::numeric_limits<float>::quiet_NaN();
+    scans.push_back(std::move(scan));
+  }
+  tr.update(scans[0], {}, 0);
+  const auto before = carenav::testing::thread_allocations();
+  ASSERT_GT(before, 0u) << "the counting operator new is not in use";
+  for (int k = 1; k < 80; ++k) tr.update(scans[static_cast<std::size_t>(k)], {0.02 * k, 0.0, 0.0}, k * kPeriod);
+  tr.update(scans[1], {}, 0);  // rejected: also allocation-free
+  const auto during = carenav::testing::thread_allocations() - before;
+  EXPECT_EQ(during, 0u) << to_string(mode);
+  EXPECT_FALSE(tr.tracks().empty());
+}
+
+TEST(PeopleTrackerAllocation, PhdLegsClustersWithMap) { expect_no_allocation(TrackerMode::kPhdLegsClusters, true); }
+TEST(PeopleTrackerAllocation, PhdLegsClustersOnlineGrid) { expect_no_allocation(TrackerMode::kPhdLegsClusters, false); }
+TEST(PeopleTrackerAllocation, PhdLegs) { expect_no_allocation(TrackerMode::kPhdLegs, false); }
+TEST(PeopleTrackerAllocation, NnKalman) { expect_no_allocation(TrackerMode::kNnKalman, false); }
+
+}  // namespace
+}  // namespace carenav::estimation::people
