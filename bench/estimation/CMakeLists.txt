@@ -1,1 +1,3 @@
 carenav_bench(bench_estimation SOURCES bench_estimation.cpp LIBS carenav::estimation)
+carenav_bench(bench_people SOURCES bench_people.cpp LIBS carenav::estimation)
+target_include_directories(bench_people PRIVATE ${PROJECT_SOURCE_DIR}/tests/estimation/people)  # synthetic_scan.hpp

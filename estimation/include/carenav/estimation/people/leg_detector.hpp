@@ -27,7 +27,7 @@ struct LegDetectorConfig {
   double jump_ratio = 0.02;        ///< per metre of range
   int max_invalid_gap = 1;         ///< invalid beams bridged inside a segment (drop-outs)
   int min_points = 2;              ///< beams in a leg segment
-  double max_range = 8.0;          ///< m, segments farther than this are ignored
+  double max_range = 10.0;         ///< m, segments farther than this are ignored (~2.5 beams on a leg at 0.25°)
   double leg_width_min = 0.04;     ///< m, a: width of one leg (endpoint distance plus one beam spacing)
   double leg_width_max = 0.20;     ///< m
   double hidden_leg_width_min = 0.02;  ///< m, a partly hidden leg may show less
