@@ -15,7 +15,6 @@ HungarianSolver::HungarianSolver(std::size_t max_rows, std::size_t max_cols)
   minv_.resize(n);
   p_.resize(n);
   way_.resize(n);
-  col_to_row_.resize(n);
   used_.resize(n);
 }
 

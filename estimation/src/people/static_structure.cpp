@@ -174,13 +174,16 @@ void OnlineStaticGrid::integrate(const ScanPoints& pts, TimeNs t) {
     const double r = b.range;
     const double reach = std::min(r - 1.5 * res, config_.raytrace_range);
     if (reach <= 0.0) continue;
+    // Stepping one cell length at a time in cell coordinates (no division per cell).
     const double ux = (b.fx - X.x) / r, uy = (b.fy - X.y) / r;
     const int steps = static_cast<int>(reach / res);
+    const double gx0 = (X.x - geometry_.origin_x) / res, gy0 = (X.y - geometry_.origin_y) / res;
     for (int s = 0; s <= steps; ++s) {
-      const double d = s * res;
-      const Eigen::Vector2i c = geometry_.cell(X.x + ux * d, X.y + uy * d);
-      if (!geometry_.contains(c.x(), c.y())) break;
-      Cell& cell = cells_[geometry_.index(c.x(), c.y())];
+      const double gx = gx0 + ux * s, gy = gy0 + uy * s;
+      if (gx < 0.0 || gy < 0.0) break;
+      const int gcx = static_cast<int>(gx), gcy = static_cast<int>(gy);
+      if (gcx >= geometry_.width || gcy >= geometry_.height) break;
+      Cell& cell = cells_[geometry_.index(gcx, gcy)];
       if (cell.hit_scan == scan_id_ || cell.miss_scan == scan_id_) continue;
       cell.l = std::max(lmin, decayed(cell) - miss);
       cell.t = now_;

@@ -31,7 +31,7 @@ class HungarianSolver {
  private:
   std::size_t max_rows_, max_cols_;
   std::vector<double> transposed_, u_, v_, minv_;
-  std::vector<int> p_, way_, col_to_row_;
+  std::vector<int> p_, way_;
   std::vector<std::uint8_t> used_;
 };
 

@@ -50,7 +50,7 @@ struct OnlineStaticGridConfig {
   double static_threshold = 4.0;  ///< a cell with log-odds >= this is static (~12 scans of hits)
   int neighbourhood = 1;          ///< cells: a point is static if a cell within this many is
   double raytrace_range = 8.0;    ///< m, beams clear cells up to this range
-  int raytrace_beam_stride = 2;   ///< every n-th beam clears (cost bound; hits use all beams)
+  int raytrace_beam_stride = 3;   ///< every n-th beam clears (cost bound; hits use all beams)
 
   void validate(Validator& v) const;
 };
