@@ -29,8 +29,8 @@ PersonRecord person_of(const PersonEstimate& p) {
 }  // namespace
 
 TelemetryQueues::TelemetryQueues(const LaserScan& scan_prototype, const estimation::LocalCostmap& costmap_prototype,
-                                 const GridGeometry& nf_geometry, std::size_t max_people)
-    : max_people(max_people), people_inputs(PeopleInputRecord(max_people)), scans(scan_slot(scan_prototype)),
+                                 const GridGeometry& nf_geometry, std::size_t people_capacity)
+    : max_people(people_capacity), people_inputs(PeopleInputRecord(people_capacity)), scans(scan_slot(scan_prototype)),
       grids(grid_slot(costmap_prototype, nf_geometry)) {}
 
 EstimationRecorder::EstimationRecorder(TelemetryQueues& q, const LaserScan& scan_prototype)
