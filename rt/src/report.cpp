@@ -152,6 +152,7 @@ bool write_run_png(const RunResult& r, const OccupancyGrid& map, const std::file
     const auto& path = r.recording.people[i];
     const cv::Scalar col = palette[i % std::size(palette)];
     for (std::size_t k = 1; k < path.size(); ++k) {
+      if (!path[k - 1].allFinite() || !path[k].allFinite()) continue;  // not active then
       cv::line(img, px(path[k - 1].x(), path[k - 1].y()), px(path[k].x(), path[k].y()), col, thick, cv::LINE_AA);
     }
   }

@@ -101,7 +101,11 @@ TEST(Navigation, RunsAmongReplayedRealPedestrians) {
   EXPECT_NE(r.outcome, rt::Outcome::Running);
   // The replayed people were there and moved: some paths have many samples.
   std::size_t walked = 0;
-  for (const auto& p : r.recording.people) walked += p.size() > 20 ? 1u : 0u;
+  for (const auto& p : r.recording.people) {
+    std::size_t active = 0;  // samples are aligned with the times, NaN while inactive
+    for (const auto& q : p) active += q.allFinite() ? 1u : 0u;
+    walked += active > 20 ? 1u : 0u;
+  }
   EXPECT_GE(walked, 5u);
   EXPECT_GT(r.path_length_m, 3.0);
 }

@@ -1,6 +1,7 @@
 #include "carenav/rt/stages/sim_devices_stage.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace carenav::rt {
@@ -13,9 +14,11 @@ SimDevicesStage::SimDevicesStage(hal::sim::SimWorld& world, Wiring& wiring, cons
   }
   last_pose_ = world_.robot_pose();
   rec_.robot.reserve(cfg_.max_record_samples);
+  rec_.twist.reserve(cfg_.max_record_samples);
   rec_.times.reserve(cfg_.max_record_samples);
   rec_.people.resize(world_.people().size());
   for (auto& p : rec_.people) p.reserve(cfg_.max_record_samples);
+  for (const auto& p : world_.people()) rec_.people_radius.push_back(p.radius);
   rec_.stride = cfg_.record_period;
 }
 
@@ -71,9 +74,11 @@ void SimDevicesStage::record(TimeNs now) {
     std::size_t j = 0;
     for (std::size_t i = 0; i < rec_.robot.size(); i += 2, ++j) {
       rec_.robot[j] = rec_.robot[i];
+      rec_.twist[j] = rec_.twist[i];
       rec_.times[j] = rec_.times[i];
     }
     rec_.robot.resize(j);
+    rec_.twist.resize(j);
     rec_.times.resize(j);
     for (auto& p : rec_.people) {
       std::size_t k = 0;
@@ -88,10 +93,15 @@ void SimDevicesStage::record(TimeNs now) {
   p.twist = world_.robot_twist();
   progress_.publish();
   rec_.robot.push_back(world_.robot_pose());
+  rec_.twist.push_back(world_.robot_twist());
   rec_.times.push_back(now);
+  // One sample per person per time, NaN while inactive, so the arrays stay aligned
+  // with `times` (the evaluation measures distances sample by sample).
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   const auto people = world_.people();
-  for (std::size_t i = 0; i < people.size() && i < rec_.people.size(); ++i) {
-    if (people[i].active && rec_.people[i].size() < cfg_.max_record_samples) rec_.people[i].push_back(people[i].p_map);
+  for (std::size_t i = 0; i < rec_.people.size(); ++i) {
+    const bool active = i < people.size() && people[i].active;
+    rec_.people[i].push_back(active ? people[i].p_map : Eigen::Vector2d(kNaN, kNaN));
   }
 }
 

@@ -31,7 +31,11 @@ struct SimDevicesConfig {
 /// What the simulator recorded for the report (ground truth, not used by the controller).
 struct SimRecording {
   std::vector<Pose2> robot;                          ///< true robot pose every record_period
-  std::vector<std::vector<Eigen::Vector2d>> people;  ///< per person, positions while active
+  std::vector<Twist2> twist;                         ///< true robot twist, aligned with `robot`
+  /// Per person, one position per sample aligned with `times`; NaN while the person
+  /// is not active (before a replayed track starts or after it ends).
+  std::vector<std::vector<Eigen::Vector2d>> people;
+  std::vector<double> people_radius;                 ///< m, body disc per person
   std::vector<TimeNs> times;
   double path_length = 0.0;                          ///< m, true pose, integrated every tick
   TimeNs stride = 0;                                 ///< current record period (doubles when full)
