@@ -344,10 +344,15 @@ ControllerConfig load_controller_config(const std::filesystem::path& file) {
   } catch (const YAML::Exception& e) {
     throw ConfigError(name + ": cannot read: " + e.what());
   }
-  const std::filesystem::path base = std::filesystem::absolute(file).parent_path();
-
-  ControllerConfig c;
+  ControllerConfig c = load_controller_config(root, std::filesystem::absolute(file).parent_path(), name);
   c.source = file;
+  return c;
+}
+
+ControllerConfig load_controller_config(const YAML::Node& root, const std::filesystem::path& base,
+                                        const std::string& name) {
+  ControllerConfig c;
+  c.source = name;
   YamlMap m(root, "", name);
   m.get("mode", c.mode);
   m.get("seed", c.seed);
