@@ -6,7 +6,7 @@ function(carenav_bench name)
   target_compile_definitions(${name} PRIVATE CARENAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
 
-foreach(dir rt sim estimation planning controller can laser log)
+foreach(dir rt sim estimation planning controller can laser log eval)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

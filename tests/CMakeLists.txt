@@ -23,7 +23,7 @@ function(carenav_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL ${serial})
 endfunction()
 
-foreach(dir core rt hal estimation planning integration hil service)
+foreach(dir core rt hal estimation planning integration hil service eval)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
