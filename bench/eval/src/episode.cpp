@@ -5,7 +5,6 @@
 #include <exception>
 #include <limits>
 
-#include "carenav/eval/metrics.hpp"
 #include "carenav/rt/controller.hpp"
 
 namespace carenav::eval {
@@ -37,7 +36,10 @@ EpisodeOutcome classify(const rt::RunResult& r) {
   }
 }
 
-EpisodeMetrics compute_metrics(const rt::ControllerConfig& cfg, const OccupancyGrid& map, const rt::RunResult& r) {
+double shortest_path_radius(const rt::ControllerConfig& cfg) { return cfg.world.robot.footprint.inscribed_radius(); }
+
+EpisodeMetrics compute_metrics(const rt::ControllerConfig& cfg, const OccupancyGrid& map, const rt::RunResult& r,
+                               const ShortestPath* paths) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   EpisodeMetrics m;
   m.outcome = classify(r);
@@ -72,11 +74,10 @@ EpisodeMetrics compute_metrics(const rt::ControllerConfig& cfg, const OccupancyG
   StallThresholds th;
   th.goal_tolerance = cfg.planner.dwa.goal_tolerance;
   m.stalled_s = stalled_time(t, rec.robot, rec.twist, goal, th);
-  // Geometric shortest path of the bare footprint (a disc of its inscribed radius:
-  // any collision-free path of the robot lies in that free space), to the edge of
-  // the goal region: the run succeeds goal_tolerance before the goal itself.
-  const double to_goal =
-      shortest_path_length(map, cfg.world.robot.footprint.inscribed_radius(), cfg.start.translation(), goal);
+  // Geometric shortest path to the edge of the goal region: the run succeeds
+  // goal_tolerance before the goal itself.
+  const double to_goal = paths != nullptr ? paths->length(cfg.start.translation(), goal)
+                                          : ShortestPath(map, shortest_path_radius(cfg)).length(cfg.start.translation(), goal);
   m.shortest_path_m = std::max(0.0, to_goal - cfg.planner.dwa.goal_tolerance);
   m.path_ratio = (m.outcome == EpisodeOutcome::Success && std::isfinite(m.shortest_path_m) && m.shortest_path_m > 0.0)
                      ? m.path_length_m / m.shortest_path_m
@@ -84,14 +85,14 @@ EpisodeMetrics compute_metrics(const rt::ControllerConfig& cfg, const OccupancyG
   return m;
 }
 
-EpisodeMetrics run_episode(const rt::ControllerConfig& cfg, EpisodeTrace* trace) {
+EpisodeMetrics run_episode(const rt::ControllerConfig& cfg, EpisodeTrace* trace, const ShortestPath* paths) {
   EpisodeMetrics m;
   try {
     rt::Controller controller(cfg);
     rt::RunOptions options;
     options.realtime = false;
     const rt::RunResult r = controller.run(options);
-    m = compute_metrics(cfg, controller.map(), r);
+    m = compute_metrics(cfg, controller.map(), r, paths);
     if (trace != nullptr) {
       trace->robot.clear();
       for (const auto& p : r.recording.robot) trace->robot.emplace_back(p.x, p.y);

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "carenav/planning/astar.hpp"
-#include "carenav/planning/navigation_function.hpp"
 
 namespace carenav::eval {
 namespace {
@@ -117,35 +116,46 @@ Eigen::Vector2d snap(const planning::NavigationFunction& nf, const Eigen::Vector
 
 }  // namespace
 
-double shortest_path_length(const OccupancyGrid& map, double radius, const Eigen::Vector2d& start,
-                            const Eigen::Vector2d& goal) {
+namespace {
+planning::NavigationFunctionConfig geometric(double radius) {
   planning::NavigationFunctionConfig cfg;
   cfg.robot_radius = radius;
   cfg.clearance_weight = 0.0;  // geometric length only
-  const planning::NavigationFunction nf(map, cfg);
+  return cfg;
+}
+}  // namespace
+
+ShortestPath::ShortestPath(const OccupancyGrid& map, double radius) : nf_(map, geometric(radius)), radius_(radius) {}
+
+double ShortestPath::length(const Eigen::Vector2d& start, const Eigen::Vector2d& goal) const {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   // Ends a little inside the inflation band (a start next to a wall) are moved to the
   // nearest traversable cell; the straight step there is counted.
-  const double reach = radius + 2.0 * map.geometry.resolution;
-  const Eigen::Vector2d s = snap(nf, start, reach);
-  const Eigen::Vector2d e = snap(nf, goal, reach);
-  if (!s.allFinite() || !e.allFinite()) return std::numeric_limits<double>::infinity();
-  planning::AStar astar(nf);
-  std::vector<Eigen::Vector2d> path(map.geometry.size() + 2);
+  const double reach = radius_ + 2.0 * nf_.geometry().resolution;
+  const Eigen::Vector2d s = snap(nf_, start, reach);
+  const Eigen::Vector2d e = snap(nf_, goal, reach);
+  if (!s.allFinite() || !e.allFinite()) return kInf;
+  planning::AStar astar(nf_);  // per call: the search state is the only mutable part
+  std::vector<Eigen::Vector2d> path(nf_.geometry().size() + 2);
   const std::size_t n = astar.plan(s, e, path);
-  if (n == 0) return std::numeric_limits<double>::infinity();
-  path.resize(n);
+  if (n == 0) return kInf;
   // String pulling: from each anchor go as far along the path as stays visible.
-  double length = (s - start).norm() + (e - goal).norm();
+  double len = (s - start).norm() + (e - goal).norm();
   std::size_t anchor = 0;
   std::size_t k = 1;
   while (k < n) {
     std::size_t j = k;
-    while (j + 1 < n && visible(nf, path[anchor], path[j + 1])) ++j;
-    length += (path[j] - path[anchor]).norm();
+    while (j + 1 < n && visible(nf_, path[anchor], path[j + 1])) ++j;
+    len += (path[j] - path[anchor]).norm();
     anchor = j;
     k = j + 1;
   }
-  return length;
+  return len;
+}
+
+double shortest_path_length(const OccupancyGrid& map, double radius, const Eigen::Vector2d& start,
+                            const Eigen::Vector2d& goal) {
+  return ShortestPath(map, radius).length(start, goal);
 }
 
 Interval wilson_interval(std::size_t k, std::size_t n, double z) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <memory>
 #include <set>
 #include <thread>
 
@@ -116,8 +117,10 @@ SuiteResult run_suite(const SuiteOptions& options,
     std::size_t scenario = 0, planner = 0, episode = 0;
     rt::ControllerConfig cfg;
     std::string error;
+    const ShortestPath* paths = nullptr;  ///< the scenario's, when map and footprint match episode 0's
   };
   std::vector<Job> jobs;
+  std::vector<std::unique_ptr<ShortestPath>> paths(result.scenarios.size());
   for (std::size_t s = 0; s < result.scenarios.size(); ++s) {
     ScenarioRun& run = result.scenarios[s];
     if (!run.skipped.empty()) continue;
@@ -136,7 +139,8 @@ SuiteResult run_suite(const SuiteOptions& options,
           if (p == 0) {
             run.map = job.cfg.map;
             try {
-              rt::Controller check(job.cfg);  // start/goal in free space, goal reachable, map readable
+              const rt::Controller check(job.cfg);  // start/goal in free space, goal reachable, map readable
+              paths[s] = std::make_unique<ShortestPath>(check.map(), shortest_path_radius(job.cfg));
             } catch (const ConfigError& ex) {
               throw ConfigError(run.scenario.file.string() + " (episode 0): " + ex.what());
             }
@@ -147,6 +151,10 @@ SuiteResult run_suite(const SuiteOptions& options,
           } catch (const ConfigError& ex) {
             job.error = ex.what();
           }
+        }
+        if (paths[s] && job.error.empty() && job.cfg.map == run.map &&
+            shortest_path_radius(job.cfg) == paths[s]->radius()) {
+          job.paths = paths[s].get();
         }
         jobs.push_back(std::move(job));
       }
@@ -168,7 +176,7 @@ SuiteResult run_suite(const SuiteOptions& options,
         m.time_to_goal_s = m.path_ratio = m.min_person_distance_m = std::numeric_limits<double>::quiet_NaN();
       } else {
         auto& traces = run.traces[job.planner];
-        m = run_episode(job.cfg, job.episode < traces.size() ? &traces[job.episode] : nullptr);
+        m = run_episode(job.cfg, job.episode < traces.size() ? &traces[job.episode] : nullptr, job.paths);
       }
       // Each slot is written by exactly one worker; the joins publish them.
       done.fetch_add(1, std::memory_order_release);

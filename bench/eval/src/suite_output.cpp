@@ -211,9 +211,9 @@ bool outcomes_png(const SuiteResult& r, const std::filesystem::path& file, std::
     if (s.skipped.empty()) ran.push_back(&s);
   }
   const int planners = static_cast<int>(r.options.planners.size());
-  const int bar = 28, gap = 6, group_gap = 30, left = 60, top = 60, height = 300, bottom = 150;
+  const int bar = 28, gap = 6, group_gap = 30, left = 60, top = 60, height = 300, bottom = 200;
   const int groups = std::max<int>(1, static_cast<int>(ran.size()));
-  const int width = left + groups * (planners * (bar + gap) + group_gap) + 220;
+  const int width = std::max(560, left + groups * (planners * (bar + gap) + group_gap) + 220);
   cv::Mat img(top + height + bottom, width, CV_8UC3, cv::Scalar(255, 255, 255));
   for (int k = 0; k <= 4; ++k) {
     const int y = top + height - k * height / 4;

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "carenav/eval/metrics.hpp"
 #include "carenav/rt/controller_config.hpp"
 #include "carenav/rt/run_result.hpp"
 
@@ -47,12 +48,18 @@ struct EpisodeTrace {
 /// Outcome of a finished run (first collision's kind decides person or wall).
 EpisodeOutcome classify(const rt::RunResult& r);
 
-/// Metrics of a finished run of configuration `cfg` on `map`.
-EpisodeMetrics compute_metrics(const rt::ControllerConfig& cfg, const OccupancyGrid& map, const rt::RunResult& r);
+/// The radius whose inflated map the shortest path is measured on: the bare
+/// footprint's inscribed radius (any collision-free path of the robot lies there).
+double shortest_path_radius(const rt::ControllerConfig& cfg);
+
+/// Metrics of a finished run of configuration `cfg` on `map`. `paths`, if given,
+/// must be built on this map with shortest_path_radius(cfg); else one is built.
+EpisodeMetrics compute_metrics(const rt::ControllerConfig& cfg, const OccupancyGrid& map, const rt::RunResult& r,
+                               const ShortestPath* paths = nullptr);
 
 /// Builds and runs the controller (deterministic, single-threaded). A configuration
 /// error (e.g. a drawn start inside a wall) gives outcome Error with the message.
-/// `trace` may be null. Not real-time safe.
-EpisodeMetrics run_episode(const rt::ControllerConfig& cfg, EpisodeTrace* trace);
+/// `trace` and `paths` (as for compute_metrics) may be null. Not real-time safe.
+EpisodeMetrics run_episode(const rt::ControllerConfig& cfg, EpisodeTrace* trace, const ShortestPath* paths = nullptr);
 
 }  // namespace carenav::eval

@@ -14,6 +14,7 @@
 
 #include "carenav/core/grid.hpp"
 #include "carenav/core/pose.hpp"
+#include "carenav/planning/navigation_function.hpp"
 
 namespace carenav::eval {
 
@@ -55,11 +56,26 @@ struct StallThresholds {
 double stalled_time(std::span<const double> t_s, std::span<const Pose2> robot, std::span<const Twist2> twist,
                     const Eigen::Vector2d& goal, const StallThresholds& th = {});
 
-/// Length (m) of the geometric shortest path from start to goal for a disc of
-/// `radius` (the map's blocked cells inflated by it): A* on the 8-connected grid,
-/// then shortened by line-of-sight shortcuts on the same grid, so that open space is
-/// measured in straight lines rather than grid moves. +inf if there is no path
-/// (or an end is not traversable). Not real-time safe (builds the grid).
+/// Geometric shortest paths for a disc of `radius` on one map (its blocked cells
+/// inflated by the radius): A* on the 8-connected grid, then shortened by
+/// line-of-sight shortcuts on the same grid, so that open space is measured in
+/// straight lines rather than grid moves. The grid is built once (about 0.1 s for
+/// the ward map); length() may be called from several threads at once.
+class ShortestPath {
+ public:
+  ShortestPath(const OccupancyGrid& map, double radius);
+  /// Length (m) from start to goal; an end inside the inflation band is moved to the
+  /// nearest traversable cell within radius + 2 cells (the step counted); +inf if
+  /// there is no path. Not real-time safe (allocates the search).
+  double length(const Eigen::Vector2d& start, const Eigen::Vector2d& goal) const;
+  double radius() const { return radius_; }
+
+ private:
+  planning::NavigationFunction nf_;
+  double radius_;
+};
+
+/// ShortestPath(map, radius).length(start, goal).
 double shortest_path_length(const OccupancyGrid& map, double radius, const Eigen::Vector2d& start,
                             const Eigen::Vector2d& goal);
 
