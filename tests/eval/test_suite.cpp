@@ -108,7 +108,7 @@ TEST_F(SuiteTest, BadScenarioExitsTwoBeforeRunning) {
   std::ofstream(bad) << "scenario: {name: bad, base: " << (fs::path(CARENAV_SOURCE_DIR) / "config/sim.yaml").string()
                      << "}\nstart: {x: {uniform: [1, 2, 3]}, y: 10}\n";
   std::string err;
-  EXPECT_EQ(run("scenarios --suite " + (kData / "tiny_corridor.yaml").string() + " " + bad.string() +
+  EXPECT_EQ(run("scenarios --suite " + bad.string() + " " + (kData / "tiny_corridor.yaml").string() +
                     " --planners gdwa --episodes 2 --quiet --out " + (dir_ / "o").string(),
                 &err),
             2);
