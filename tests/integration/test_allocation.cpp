@@ -86,6 +86,8 @@ TEST(Allocation, NoHeapAllocationInAnyRealTimeStageWithLogging) {
     EXPECT_EQ(e.allocations, 0u) << "stage '" << name << "' allocated " << e.allocations << " times in " << e.ticks
                                  << " ticks with logging on";
   }
+}
+
 TEST(Allocation, NoHeapAllocationInAnyStageAfterStart) {
   expect_no_allocation_after_start(rt::load_controller_config(std::string(CARENAV_SOURCE_DIR) + "/config/sim.yaml"));
 }

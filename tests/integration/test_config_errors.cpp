@@ -141,6 +141,8 @@ TEST_F(ConfigErrors, MovingObstaclesKeysAreValidated) {
                           "perception: {mode: oracle}\nplanner: {variant: gdwa-mo, moving_obstacles: {margin: -1, horizon_s: 5}}\n");
   expect_contains(m, "planner.moving_obstacles.margin = -1: must be finite and >= 0 (m)");
   expect_contains(m, "planner.moving_obstacles.horizon_s = 5: must be <= dwa.horizon_s");
+}
+
 TEST_F(ConfigErrors, PeopleScenarioKeysLoad) {
   const auto file = testing::write_text(
       dir_.path() / "c.yaml",

@@ -211,7 +211,7 @@ TEST(RunLogQueues, AWriterThatFallsBehindDropsWithACounter) {
   costmap.cost.assign(16, 0);
   GridGeometry nf;
   nf.width = nf.height = 4;
-  rt::telemetry::TelemetryQueues q(scan, costmap, nf);
+  rt::telemetry::TelemetryQueues q(scan, costmap, nf, 4);
   rt::telemetry::RunLog log(dir.path() / "drops.mcap", {}, q, {});
   rt::telemetry::PlannerRecord r;
   const std::size_t pushed = 3 * decltype(q.planner)::capacity();
@@ -278,6 +278,48 @@ TEST(LogCodec, InputsRoundTripBitExact) {
   bad.replace(bad.find("\"count\":5"), 9, "\"count\":6");
   EXPECT_FALSE(decode_scan_input(bad, t2, s2, err));
   EXPECT_NE(err.find("bytes for 6 beams"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace carenav
+
+namespace carenav {
+namespace {
+
+// Oracle perception: the people observations the estimation stage consumed are
+// recorded (/input/people) and replayed, so a planner that reads people
+// (gdwa-mo) replays identically too.
+TEST(LogReplayOracle, PeopleObservationsAreRecordedAndReplayed) {
+  testing::TempDir dir("log-replay-oracle");
+  std::string yaml = slurp(kSimYaml);
+  const auto map_at = yaml.find("map: maps/ward.yaml");
+  ASSERT_NE(map_at, std::string::npos);
+  yaml.replace(map_at, std::string("map: maps/ward.yaml").size(),
+               "map: " + (std::filesystem::path(kSimYaml).parent_path() / "maps/ward.yaml").string());
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"  variant: gdwa ", "  variant: gdwa-mo "},
+                                  {"  mode: pipeline ", "  mode: oracle "}}) {
+    const auto at = yaml.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    yaml.replace(at, from.size(), to);
+  }
+  const auto cfg_file = dir.path() / "oracle.yaml";
+  save(cfg_file, yaml);
+  rt::ControllerConfig cfg = rt::load_controller_config(cfg_file);
+  ASSERT_EQ(cfg.planner.variant, "gdwa-mo");
+  cfg.duration_s = 8.0;
+  const auto log = dir.path() / "oracle.mcap";
+  rt::Controller controller(cfg);
+  rt::RunOptions opts;
+  opts.log_file = log;
+  const auto run = controller.run(opts);
+  ASSERT_GT(run.planner_cycles, 50u);
+  rt::ReplayOptions o;
+  o.log = log;
+  const auto r = rt::replay_log(o);
+  EXPECT_FALSE(r.damaged) << r.damage;
+  EXPECT_GT(r.people, 50u);  // 10 Hz over 8 s
+  EXPECT_TRUE(r.identical) << r.text(log);
+  EXPECT_EQ(r.replayed_commands, r.recorded_commands);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "carenav/eval/scenario.hpp"
 
+#include "carenav/planning/planner_registry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -207,13 +209,21 @@ std::vector<fs::path> missing_requirements(const Scenario& s, const fs::path& da
 }
 
 namespace {
-constexpr PlannerSpec kPlanners[] = {{"gdwa", false}, {"gdwa-mo", true}};
+/// The planning module's registry, as the suite needs it (built once; immutable after).
+const std::vector<PlannerSpec>& planners() {
+  static const std::vector<PlannerSpec> all = [] {
+    std::vector<PlannerSpec> v;
+    for (const auto& p : planning::planner_variants()) v.push_back({p.name, p.needs_people});
+    return v;
+  }();
+  return all;
+}
 }  // namespace
 
-std::span<const PlannerSpec> planner_registry() { return kPlanners; }
+std::span<const PlannerSpec> planner_registry() { return planners(); }
 
 const PlannerSpec* find_planner(std::string_view name) {
-  for (const auto& p : kPlanners) {
+  for (const auto& p : planners()) {
     if (p.name == name) return &p;
   }
   return nullptr;
@@ -309,10 +319,6 @@ YAML::Node episode_tree(const Scenario& s, const EpisodeSpec& e) {
   // the draws, so that the draws and the sensor noise are not the same numbers.
   tree["seed"] = YAML::Node(std::to_string(mix(seed) >> 1));  // 63 bits: readable as a signed integer too
   if (e.planner != nullptr) {
-    if (!kConfigHasPlannerVariants && e.planner->name != "gdwa") {
-      throw ConfigError("planner " + std::string(e.planner->name) +
-                        ": not available in this build (the configuration has no planner.variant key yet)");
-    }
     std::string perception = e.perception;
     if (perception.empty() && e.planner->needs_people) perception = "oracle";
     if (e.planner->needs_people && perception != "oracle") {
@@ -320,13 +326,8 @@ YAML::Node episode_tree(const Scenario& s, const EpisodeSpec& e) {
                         " needs people's velocities: it runs with perception oracle until tracking exists, not " +
                         perception);
     }
-    if (kConfigHasPlannerVariants) {
-      set_key(tree, "planner", "variant", std::string(e.planner->name));
-      if (!perception.empty()) set_key(tree, "perception", "mode", perception);
-    } else if (!perception.empty()) {
-      throw ConfigError("--perception " + perception +
-                        ": not available in this build (the configuration has no perception.mode key yet)");
-    }
+    set_key(tree, "planner", "variant", std::string(e.planner->name));
+    if (!perception.empty()) set_key(tree, "perception", "mode", perception);
   }
   return tree;
 }

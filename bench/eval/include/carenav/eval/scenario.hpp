@@ -47,14 +47,10 @@ struct PlannerSpec {
   std::string_view name;
   bool needs_people = false;
 };
-/// Every planner the suite knows. Not all may be available in this build (see below).
+/// Every planner the suite knows: the planning module's registry (planner.variant).
 std::span<const PlannerSpec> planner_registry();
 /// nullptr if unknown.
 const PlannerSpec* find_planner(std::string_view name);
-/// The controller configuration knows the keys `planner.variant` and
-/// `perception.mode` (the planner-variants branch). Until then only `gdwa` (the
-/// configuration's default planner) is available and no key is written.
-inline constexpr bool kConfigHasPlannerVariants = false;
 
 /// How one episode's configuration is made.
 struct EpisodeSpec {
