@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "carenav/eval/metrics.hpp"
+#include "../integration/scenario_util.hpp"
 
 namespace carenav::eval {
 namespace {
@@ -106,25 +107,9 @@ TEST(Metrics, StalledTimeCountsStandingStillAwayFromTheGoal) {
   EXPECT_EQ(stalled_time(t, robot, never, goal), 0.0);
 }
 
-OccupancyGrid box(double sx, double sy, double res = 0.05) {
-  OccupancyGrid g;
-  g.geometry.resolution = res;
-  g.geometry.width = static_cast<int>(std::lround(sx / res));
-  g.geometry.height = static_cast<int>(std::lround(sy / res));
-  g.cells.assign(g.geometry.size(), kCellFree);
-  for (int x = 0; x < g.geometry.width; ++x) {
-    g.cells[g.geometry.index(x, 0)] = kCellOccupied;
-    g.cells[g.geometry.index(x, g.geometry.height - 1)] = kCellOccupied;
-  }
-  for (int y = 0; y < g.geometry.height; ++y) {
-    g.cells[g.geometry.index(0, y)] = kCellOccupied;
-    g.cells[g.geometry.index(g.geometry.width - 1, y)] = kCellOccupied;
-  }
-  return g;
-}
 
 TEST(Metrics, ShortestPathIsStraightInOpenSpaceAndBendsAroundWalls) {
-  OccupancyGrid g = box(10.0, 6.0);
+  OccupancyGrid g = testing::walled_box(10.0, 6.0);
   // Open space, a diagonal: the grid's octile path is 8 % longer, the shortcut is not.
   const double open = shortest_path_length(g, 0.3, {1.0, 1.0}, {9.0, 5.0});
   EXPECT_NEAR(open, std::hypot(8.0, 4.0), 0.06);
