@@ -11,6 +11,7 @@
 // deterministic scheduler), so they read that stage's state without locks.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "carenav/core/samples.hpp"
