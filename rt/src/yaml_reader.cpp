@@ -1,5 +1,6 @@
 #include "yaml_reader.hpp"
 
+#include <map>
 #include <sstream>
 
 namespace carenav::rt::detail {
@@ -8,6 +9,17 @@ YamlMap::YamlMap(YAML::Node node, std::string path, std::string file)
     : node_(node ? std::move(node) : YAML::Node(YAML::NodeType::Null)), path_(std::move(path)), file_(std::move(file)) {
   if (!node_.IsNull() && !node_.IsMap()) {
     fail_at(node_, "", describe(node_), "must be a mapping of key: value");
+  }
+  // yaml-cpp keeps every duplicate and lookups return the first, so a second
+  // `perception:` section would be silently ignored: reject it here.
+  if (node_.IsMap()) {
+    std::map<std::string, int> first_line;
+    for (const auto& kv : node_) {
+      if (!kv.first.IsScalar()) fail_at(kv.first, "", describe(kv.first), "keys must be plain scalars");
+      const std::string key = kv.first.Scalar();
+      const auto [it, inserted] = first_line.emplace(key, kv.first.Mark().line + 1);
+      if (!inserted) fail_at(kv.first, key, key, "duplicate key (first at line " + std::to_string(it->second) + ")");
+    }
   }
 }
 

@@ -44,6 +44,14 @@ TEST_F(ConfigErrors, UnknownTopLevelKey) {
   expect_contains(m, "c.yaml:4: sped = sped: unknown key");
 }
 
+TEST_F(ConfigErrors, DuplicateKeyIsRejected) {
+  // yaml-cpp would keep both and return the first: the second section must not be lost silently.
+  const auto m = error_of(std::string(kValid) + "perception:\n  mode: oracle\nperception:\n  mode: pipeline\n");
+  expect_contains(m, "c.yaml:6: perception = perception: duplicate key (first at line 4)");
+  const auto nested = error_of(std::string(kValid) + "planner:\n  dwa:\n    nv: 9\n    nv: 11\n");
+  expect_contains(nested, "planner.dwa.nv = nv: duplicate key (first at line 6)");
+}
+
 TEST_F(ConfigErrors, UnknownNestedKey) {
   const auto m = error_of(std::string(kValid) + "planner:\n  dwa:\n    nvv: 3\n");
   expect_contains(m, "planner.dwa.nvv");
