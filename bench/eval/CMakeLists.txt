@@ -5,7 +5,11 @@ add_library(carenav_eval STATIC
   src/episode.cpp
   src/suite.cpp
   src/suite_output.cpp
-  src/cli.cpp)
+  src/cli.cpp
+  src/motion.cpp
+  src/motion_kstudy.cpp
+  src/motion_output.cpp
+  src/motion_cli.cpp)
 add_library(carenav::eval ALIAS carenav_eval)
 target_include_directories(carenav_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(carenav_eval PUBLIC cxx_std_20)

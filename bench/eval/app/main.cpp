@@ -1,5 +1,5 @@
 // carenav-eval: the evaluations of bench/ (DESIGN §2). Subcommands: `scenarios`
-// (navigation suite, issue 4); `tracking` and `motion` join the table later.
+// (navigation suite, issue 4), `motion` (motion model, issue 6); `tracking` joins later.
 #include <unistd.h>
 
 #include <algorithm>
@@ -17,6 +17,7 @@
 
 #include "carenav/core/validation.hpp"
 #include "carenav/eval/cli.hpp"
+#include "carenav/eval/motion_cli.hpp"
 #include "carenav/eval/suite.hpp"
 
 namespace {
@@ -135,6 +136,8 @@ struct Subcommand {
 };
 constexpr Subcommand kSubcommands[] = {
     {"scenarios", "navigation quality over randomised scenarios, planners side by side", run_scenarios},
+    {"motion", "people motion model (cv, fixed beta, marginal, stationary) against pedestrian trajectories",
+     [](const std::vector<std::string>& a) { return run_motion_command(a, std::cout, std::cerr); }},
 };
 
 std::string usage() {
