@@ -122,6 +122,8 @@ bool line_plot(const std::string& title, const std::string& ylabel, const std::v
       else cv::rectangle(img, cv::Rect(p.x - 3, p.y - 3, 7, 7), s.colour, cv::FILLED);
     }
     cv::line(img, {left + w + 60, ly}, {left + w + 80, ly}, s.colour, 2);
+    if (s.marker == 0) cv::circle(img, {left + w + 70, ly}, 3, s.colour, cv::FILLED, cv::LINE_AA);
+    else cv::rectangle(img, cv::Rect(left + w + 67, ly - 3, 7, 7), s.colour, cv::FILLED);
     cv::putText(img, s.name, {left + w + 86, ly + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.42, s.colour, 1, cv::LINE_AA);
     ly += 20;
   }
