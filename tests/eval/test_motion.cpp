@@ -136,7 +136,8 @@ std::vector<Trajectory> ou_tracks(double beta, double q, double dt, int tracks, 
 TEST(MotionEval, FittedQRecoversTheGeneratingQOfAnOrnsteinUhlenbeckWalker) {
   // β = 0.61, q = 0.3: the matching fixed-β model's maximum-likelihood q must
   // come back near 0.3. The filter is the tracker's constant-velocity filter,
-  // so its velocity estimate is slightly mis-specified: ±25 % allowed.
+  // so its velocity estimate is slightly mis-specified: ±12 % allowed (seed 7
+  // gives 0.289).
   const double q = 0.3;
   const auto tracks = ou_tracks(0.61, q, 0.4, 300, 30, 0.01, 7);
   MotionEvalConfig cfg;
@@ -145,7 +146,8 @@ TEST(MotionEval, FittedQRecoversTheGeneratingQOfAnOrnsteinUhlenbeckWalker) {
   cfg.fit_filter_q = false;
   const FileResult f = evaluate_tracks(tracks, "ou", cfg);
   const ModelResult& m = model(f, "beta-0.61");
-  EXPECT_NEAR(m.q_fit, q, 0.25 * q);
+  RecordProperty("q_fit", std::to_string(m.q_fit));
+  EXPECT_NEAR(m.q_fit, q, 0.12 * q);
   // And it explains the data better than the wrong-β models at their own best q.
   EXPECT_LT(m.nll_fit, model(f, "cv").nll_fit);
   EXPECT_LT(m.nll_fit, model(f, "stationary").nll_fit);
@@ -162,7 +164,9 @@ TEST(MotionEval, MatchedConstantVelocityModelIsCalibrated) {
   cfg.fit_filter_q = false;
   const FileResult f = evaluate_tracks(tracks, "wiener", cfg);
   const ModelResult& cv = model(f, "cv");
-  EXPECT_NEAR(cv.q_fit, q, 0.15 * q);
+  RecordProperty("q_fit", std::to_string(cv.q_fit));
+  RecordProperty("cover", std::to_string(cv.at_fit[11].cover1) + " " + std::to_string(cv.at_fit[11].cover2));
+  EXPECT_NEAR(cv.q_fit, q, 0.1 * q);
   for (std::size_t k : {0u, 5u, 11u}) {
     EXPECT_NEAR(cv.at_fit[k].cover1, ellipse_mass(1.0), 0.05) << "k = " << k + 1;
     EXPECT_NEAR(cv.at_fit[k].cover2, ellipse_mass(2.0), 0.04) << "k = " << k + 1;

@@ -17,6 +17,7 @@
 
 #include "carenav/core/validation.hpp"
 #include "carenav/hal/sim/trajectory_csv.hpp"
+#include "carenav/planning/collision/people_collision.hpp"
 #include "carenav/planning/prediction/intention_model.hpp"
 
 namespace carenav::eval {
@@ -45,7 +46,7 @@ struct MotionEvalConfig {
   double birth_velocity_sigma = 1.0;   ///< m/s, velocity prior at a track's first sample (tracker default)
   int min_observed = 3;                ///< samples a track must have up to and including the origin
   double max_horizon_s = 4.8;          ///< s, predictions at every sample time up to this far ahead
-  double default_q = 0.3;              ///< m²/s³, PeopleCollisionConfig{}.q, the planner's value
+  double default_q = planning::PeopleCollisionConfig{}.q;  ///< m²/s³, the planner's value
   double q_min = 1e-5;                 ///< fit range for q (either unit); a fit at the edge is flagged
   double q_max = 1e2;
   planning::IntentionPriorConfig prior;  ///< Gamma(1, 1), K = 20
