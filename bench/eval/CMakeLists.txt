@@ -1,16 +1,19 @@
 # The evaluation programs (DESIGN §2): carenav-eval and its library.
+find_package(ZLIB REQUIRED)  # tracking-sim writes scans.csv.gz
 add_library(carenav_eval STATIC
   src/metrics.cpp
   src/scenario.cpp
   src/episode.cpp
   src/suite.cpp
   src/suite_output.cpp
-  src/cli.cpp)
+  src/cli.cpp
+  src/tracking_sim.cpp
+  src/tracking_sim_cli.cpp)
 add_library(carenav::eval ALIAS carenav_eval)
 target_include_directories(carenav_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(carenav_eval PUBLIC cxx_std_20)
 target_link_libraries(carenav_eval PUBLIC carenav::rt yaml-cpp
-  PRIVATE carenav_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+  PRIVATE carenav_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs ZLIB::ZLIB)
 
 add_executable(carenav-eval app/main.cpp)
 target_link_libraries(carenav-eval PRIVATE carenav::eval nlohmann_json::nlohmann_json carenav_warnings)

@@ -7,3 +7,4 @@ carenav_test(test_eval_scenario SOURCES test_scenario.cpp LIBS carenav::eval LAB
 carenav_test(test_eval_suite SOURCES test_suite.cpp LIBS carenav::eval nlohmann_json::nlohmann_json LABELS eval)
 target_compile_definitions(test_eval_suite PRIVATE CARENAV_EVAL_BIN="$<TARGET_FILE:carenav-eval>")
 add_dependencies(test_eval_suite carenav-eval)
+carenav_test(test_eval_tracking_sim SOURCES test_tracking_sim.cpp LIBS carenav::eval LABELS eval)

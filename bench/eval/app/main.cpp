@@ -18,6 +18,7 @@
 #include "carenav/core/validation.hpp"
 #include "carenav/eval/cli.hpp"
 #include "carenav/eval/suite.hpp"
+#include "carenav/eval/tracking_sim.hpp"  // tracking-sim
 
 namespace {
 
@@ -128,6 +129,12 @@ int run_scenarios(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+// tracking-sim: simulated laser data sets with truth (issue 5).
+int run_tracking_sim_command(const std::vector<std::string>& args) {
+  const char* env = std::getenv("CARENAV_DATA_DIR");
+  return run_tracking_sim(args, env != nullptr && *env != '\0' ? fs::path(env) : fs::path(CARENAV_SHARED_DATA_DIR));
+}
+
 struct Subcommand {
   std::string_view name;
   std::string_view summary;
@@ -135,6 +142,7 @@ struct Subcommand {
 };
 constexpr Subcommand kSubcommands[] = {
     {"scenarios", "navigation quality over randomised scenarios, planners side by side", run_scenarios},
+    {"tracking-sim", "simulated laser data sets with truth from ETH/UCY trajectories", run_tracking_sim_command},
 };
 
 std::string usage() {
