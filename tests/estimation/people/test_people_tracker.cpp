@@ -109,6 +109,35 @@ TEST(PeopleTracker, NnKalmanBaseline) {
   EXPECT_GT(tr.nn_stats().updates, 60u);
 }
 
+// More people than the GM-PHD may hold components for: the filter keeps the
+// heaviest, still tracks most people, never emits NaN, and its statistics say so.
+TEST(PeopleTracker, MorePeopleThanTheComponentCapDegradesAndSaysSo) {
+  World w;
+  w.people.clear();
+  for (int i = 0; i < 24; ++i) {  // a 6 × 4 grid of slow walkers, 1.4 m apart
+    w.people.push_back({{1.5 + 1.4 * (i % 6), -3.0 + 1.6 * (i / 6)}, {0.2, (i % 2 ? 0.1 : -0.1)}});
+  }
+  PeopleTrackerConfig c = config(TrackerMode::kPhdLegsClusters);
+  c.phd.max_components = 12;
+  PeopleTracker tr(c);
+  tr.set_map(carenav::testing::wall_map(w.room, -4.0, -6.0, 13.0, 6.0));
+  LaserScan scan = carenav::testing::make_scan(kBeams, kFov);
+  std::mt19937 rng(5);
+  std::size_t last_tracks = 0;
+  for (int k = 0; k < 30; ++k) {
+    const double t = k * to_seconds(kPeriod);
+    carenav::testing::cast(w.scene(t), Pose2{0.2, 0.0, 0.0}, scan, 0.01, &rng);
+    const auto out = tr.update(scan, Pose2{}, k * kPeriod);
+    ASSERT_EQ(tr.last_reject(), ScanReject::kNone);
+    for (const auto& x : out) EXPECT_TRUE(x.p.allFinite() && x.cov.allFinite() && std::isfinite(x.weight));
+    last_tracks = out.size();
+  }
+  EXPECT_TRUE(tr.phd_stats().cap_active);
+  EXPECT_GT(tr.phd_stats().capped, 0u);
+  EXPECT_LE(last_tracks, 12u);
+  EXPECT_GE(last_tracks, 8u);  // the heaviest components are people, still tracked
+}
+
 TEST(PeopleTracker, RejectsBadScansWithAReasonAndNeverEmitsNan) {
   const World w;
   PeopleTracker tr(config(TrackerMode::kPhdLegsClusters));
