@@ -121,7 +121,7 @@ std::string header_source(const TrackingSimConfig& c) {
          ", seed " + std::to_string(c.seed) + " (simulated: hal/sim replayed tracks, two legs per person, LaserModel)\n";
 }
 
-std::string geometry_lines(const TrackingSimConfig& c, const LaserScan& proto, std::size_t scans, const char* prefix) {
+std::string geometry_lines(const TrackingSimConfig& c, const LaserScan& proto, const char* prefix) {
   const double amin = static_cast<double>(proto.angle_min), inc = static_cast<double>(proto.angle_increment);
   const double amax = proto.angle(proto.ranges.size() - 1);
   std::string s;
@@ -139,7 +139,6 @@ std::string geometry_lines(const TrackingSimConfig& c, const LaserScan& proto, s
   kv("angle_min_deg", fmt(6, amin * kDegPerRad));
   kv("angle_max_deg", fmt(6, amax * kDegPerRad));
   kv("angle_increment_deg", exact(inc * kDegPerRad));
-  (void)scans;
   return s;
 }
 
@@ -313,9 +312,8 @@ TrackingSimSummary write_tracking_sim(const TrackingSimConfig& cfg, const fs::pa
   const TimeNs dt = hz_to_period(cfg.odom_rate_hz);
   const long steps = std::lround(cfg.duration_s * cfg.odom_rate_hz);
   const long scan_every = std::lround(cfg.odom_rate_hz / cfg.scan_rate_hz);
-  const std::size_t n_scans = static_cast<std::size_t>((steps + scan_every - 1) / scan_every);
 
-  std::string head = "# 2-D laser scans, " + cfg.name + "\n" + header_source(cfg) + geometry_lines(cfg, scan, n_scans, "# ");
+  std::string head = "# 2-D laser scans, " + cfg.name + "\n" + header_source(cfg) + geometry_lines(cfg, scan, "# ");
   head += "# t_s = stamp_s = simulated time (s from the start); r_i in metres; nan (dropout or below range_min) and inf "
           "(no return within range_max) are invalid returns\nt_s,stamp_s";
   for (std::size_t i = 0; i < scan.ranges.size(); ++i) head += ",r" + std::to_string(i);
@@ -392,12 +390,13 @@ TrackingSimSummary write_tracking_sim(const TrackingSimConfig& cfg, const fs::pa
   odom_out.close();
   gt_out.close();
   ann_out.close();
+  sum.contacts = world.collision_count();
   sum.mean_in_view = sum.scans > 0 ? in_view_total / static_cast<double>(sum.scans) : 0.0;
   if (sum.scans == 0) sum.min_in_view = 0;
 
   TextOut geo(folder / "scan_geometry.txt", false);
   geo.write("# LaserScan geometry, constant for all " + std::to_string(sum.scans) + " scans of /scan\n" +
-            header_source(cfg) + geometry_lines(cfg, scan, sum.scans, "") +
+            header_source(cfg) + geometry_lines(cfg, scan, "") +
             "# beam i points at angle_min + i * angle_increment (radians, counter-clockwise, x forward) in frame_id\n"
             "# values are the simulated scan's float32 geometry widened to double\n");
   geo.close();

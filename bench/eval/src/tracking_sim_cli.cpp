@@ -40,17 +40,17 @@ std::vector<std::string> split_commas(const std::string& s) {
   return out;
 }
 
-/// One preset: a file's stretch, overlaid copies ramping the crowd up over the run.
-TrackingSimConfig preset(const fs::path& dir, const std::string& file, double start, int copies, double shift,
+/// One preset: 90 s of a file, overlaid copies ramping the crowd up over the run.
+TrackingSimConfig preset(const fs::path& dir, const std::string& file, int copies, double shift, double stagger,
                          bool moving) {
   TrackingSimConfig c;
   c.name = file + (moving ? "_moving" : "_standing");
   c.trajectories = dir / (file + ".csv");
-  c.start_s = start;
-  c.duration_s = 60.0;
+  c.start_s = 0.0;
+  c.duration_s = 90.0;
   c.copies = copies;
   c.copy_shift_s = shift;
-  c.copy_stagger_s = 8.0;               // copy k enters at 8k s: 1 copy at the start, all by 48 s
+  c.copy_stagger_s = stagger;
   c.copy_rotation_rad = 0.5 * std::numbers::pi;  // copies cross each other's lanes at right angles
   c.path = moving ? RobotPath::kCircle : RobotPath::kStanding;
   c.circle_radius = 3.0;
@@ -63,11 +63,13 @@ TrackingSimConfig preset(const fs::path& dir, const std::string& file, double st
 std::vector<TrackingSimConfig> tracking_sim_presets(const fs::path& pedestrians_dir) {
   std::vector<TrackingSimConfig> out;
   for (const bool moving : {false, true}) {
-    // Copies take non-overlapping stretches where the file is long enough (zara01
-    // is 360 s: its stretches overlap, so a person may come back 45 s later, rotated).
-    out.push_back(preset(pedestrians_dir, "biwi_eth", 0.0, 7, 100.0, moving));
-    out.push_back(preset(pedestrians_dir, "biwi_hotel", 0.0, 7, 90.0, moving));
-    out.push_back(preset(pedestrians_dir, "crowds_zara01", 0.0, 7, 45.0, moving));
+    // The files have 6 people at a time on average (at most 27, 18, 20), and
+    // occlusion hides part of them: 14 copies (10 for the denser zara01) take the
+    // annotated count from about 5 to about 40. The copies' stretches overlap in
+    // file time (shift < 90 s), so a person may come back later, rotated by 90°.
+    out.push_back(preset(pedestrians_dir, "biwi_eth", 14, 50.0, 6.0, moving));
+    out.push_back(preset(pedestrians_dir, "biwi_hotel", 14, 45.0, 6.0, moving));
+    out.push_back(preset(pedestrians_dir, "crowds_zara01", 10, 30.0, 8.0, moving));
   }
   return out;
 }
@@ -78,7 +80,8 @@ std::string tracking_sim_usage() {
          "swinging legs, the laser model's ray casting, noise and dropouts) and writes one folder per data set\n"
          "in the recording format (scan_geometry.txt, scans.csv[.gz], odom.csv, frames.txt, people_gt.csv,\n"
          "annotated_scans.csv). Without --trajectories: the six defaults (biwi_eth, biwi_hotel, crowds_zara01\n"
-         "x standing, moving), each 60 s with 7 overlaid copies of the file entering every 8 s.\n"
+         "x standing, moving on a 3 m circle at 0.5 m/s), each 90 s with 14 (zara01: 10) overlaid copies of the\n"
+         "file entering every 6 (8) s and rotated by 90 degrees each, so 5 to 40 people are in view.\n"
          "  --out DIR              output folder (default out/tracking-sim); data sets in DIR/<name>/\n"
          "  --data DIR             shared data folder holding pedestrians/ (default $CARENAV_DATA_DIR, else ../shared/data)\n"
          "  --only a,b             default data sets to write, by name (e.g. biwi_eth_standing)\n"
@@ -244,7 +247,8 @@ int run_tracking_sim(const std::vector<std::string>& args, const fs::path& data_
                   s.folder.string().c_str(), s.scans, s.people_replayed, s.gt_rows, s.min_in_view, s.mean_in_view,
                   s.max_in_view);
       for (const std::size_t h : s.histogram) std::printf(" %zu", h);
-      std::printf("\n");
+      std::printf("; %llu robot contacts with people or walls (replayed people do not avoid the robot)\n",
+                  static_cast<unsigned long long>(s.contacts));
     }
   }
   return 0;

@@ -85,6 +85,9 @@ struct TrackingSimSummary {
   int min_in_view = 0, max_in_view = 0;  ///< annotated people per scan
   double mean_in_view = 0.0;
   std::vector<std::size_t> histogram;    ///< scans by annotated people: [0,5), [5,10), ... [40, ∞)
+  /// Robot contact episodes with people or walls (SimWorld): replayed people do not avoid the
+  /// robot, so some walk through it; they stay in the data as the laser sees them.
+  std::uint64_t contacts = 0;
 };
 
 /// Simulates and writes `out_dir / cfg.name`. Throws ConfigError (bad config,
