@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "carenav/core/validation.hpp"
+#include "carenav/estimation/people/people_tracker.hpp"
 #include "carenav/eval/tracking_sim.hpp"
 #include "carenav/hal/laser/recorded_scans.hpp"
 
@@ -249,6 +250,58 @@ TEST_F(TrackingSimTest, OccludedPeopleAreAnnotatedOnlyOnRequest) {
   s = write_tracking_sim(c, dir_);
   EXPECT_EQ(s.min_in_view, 2);
   EXPECT_EQ(s.gt_rows, 2 * s.scans);
+}
+
+// The folder is usable as the tracker's input: scans + noisy wheel odometry +
+// the laser mount, tracks moved into the laser frame land on the annotations.
+TEST_F(TrackingSimTest, TheTrackerFindsTheAnnotatedPeople) {
+  TrackingSimConfig c = config(write_trajectories({{1, {{0.0, 2.0, -3.0}, {8.0, 6.0, -1.0}}},
+                                                   {2, {{0.0, 7.0, 3.0}, {8.0, 2.0, 2.0}}},
+                                                   {3, {{0.0, -3.0, 4.0}, {8.0, 1.0, 5.0}}}}));
+  c.laser.beams = 1081;
+  c.laser.fov_deg = 270.0;
+  c.laser.X_base_laser = {0.25, -0.05, 0.3};
+  c.path = RobotPath::kCircle;
+  c.circle_radius = 2.0;
+  const TrackingSimSummary s = write_tracking_sim(c, dir_);
+  const hal::laser::RecordedScans scans = hal::laser::load_recorded_scans(s.folder / "scans.csv");
+  const auto odom = rows(s.folder / "odom.csv");
+  std::vector<std::vector<GtRow>> gt(scans.size());
+  for (const GtRow& g : gt_rows(s.folder)) gt[g.scan].push_back(g);
+
+  estimation::people::PeopleTrackerConfig tc;
+  tc.beams = 1081;
+  tc.laser_x = 0.25;
+  tc.laser_y = -0.05;
+  tc.laser_yaw = 0.3;
+  estimation::people::PeopleTracker tracker(tc);
+  LaserScan scan;
+  scan.angle_min = static_cast<float>(scans.angle_min);
+  scan.angle_increment = static_cast<float>(scans.angle_increment);
+  scan.range_min = static_cast<float>(scans.range_min);
+  scan.range_max = static_cast<float>(scans.range_max);
+  std::size_t matched = 0, annotated = 0;
+  for (std::size_t k = 0; k < scans.size(); ++k) {
+    const auto r = scans.scan(k);
+    scan.ranges.assign(r.begin(), r.end());
+    const auto& o = odom.at(k * 10);
+    const Pose2 X_odom_base{std::stod(o.at(2)), std::stod(o.at(3)), std::stod(o.at(4))};
+    const auto tracks = tracker.update(scan, X_odom_base, from_seconds(scans.t_s[k]));
+    ASSERT_EQ(tracker.last_reject(), estimation::people::ScanReject::kNone);
+    if (k < 20) continue;  // confirmation
+    const Pose2 X_odom_laser = X_odom_base.compose(c.laser.X_base_laser);
+    for (const GtRow& g : gt[k]) {
+      ++annotated;
+      for (const auto& t : tracks) {
+        if ((X_odom_laser.inverse_transform(t.p) - Eigen::Vector2d(g.x, g.y)).norm() < 0.3) {
+          ++matched;
+          break;
+        }
+      }
+    }
+  }
+  ASSERT_GT(annotated, 60u);
+  EXPECT_GT(static_cast<double>(matched), 0.8 * static_cast<double>(annotated)) << matched << " of " << annotated;
 }
 
 TEST_F(TrackingSimTest, TwoRunsAreByteIdentical) {
