@@ -238,7 +238,9 @@ void BM_RecordingNnKalman(benchmark::State& s) { run_recording(s, TrackerMode::k
 
 // The people sweep (issue 5: per-scan cost from 0 to 100 people), 1081 beams.
 void sweep(benchmark::internal::Benchmark* b) {
-  b->ArgsProduct({{1081}, {0, 5, 10, 20, 30, 50, 75, 100}})->ArgNames({"beams", "people"})->Unit(benchmark::kMicrosecond);
+  b->ArgsProduct({{1081}, {0, 5, 10, 20, 30, 50, 75, 100}})
+      ->ArgNames({"beams", "people"})
+      ->Unit(benchmark::kMicrosecond);
 }
 BENCHMARK(BM_PhdLegsClustersMap)->Apply(sweep)->Args({768, 30});
 BENCHMARK(BM_PhdLegsClustersOnlineGrid)->Apply(sweep)->Args({768, 30});

@@ -117,8 +117,9 @@ OccupancyGrid open_space() {
 }
 
 std::string header_source(const TrackingSimConfig& c) {
-  return "# source: carenav-eval tracking-sim, data set " + c.name + ", trajectories " + c.trajectories.filename().string() +
-         ", seed " + std::to_string(c.seed) + " (simulated: hal/sim replayed tracks, two legs per person, LaserModel)\n";
+  return "# source: carenav-eval tracking-sim, data set " + c.name + ", trajectories " +
+         c.trajectories.filename().string() + ", seed " + std::to_string(c.seed) +
+         " (simulated: hal/sim replayed tracks, two legs per person, LaserModel)\n";
 }
 
 std::string geometry_lines(const TrackingSimConfig& c, const LaserScan& proto, const char* prefix) {
@@ -192,8 +193,9 @@ void TrackingSimConfig::validate(Validator& v) const {
 }
 
 std::vector<PersonInView> people_in_view(const Pose2& X_map_laser, std::span<const PersonState> people,
-                                         const hal::sim::PersonBodyConfig& body, const hal::sim::LaserModelConfig& laser,
-                                         std::span<const double> scan_angles, std::span<const float> true_ranges) {
+                                         const hal::sim::PersonBodyConfig& body,
+                                         const hal::sim::LaserModelConfig& laser, std::span<const double> scan_angles,
+                                         std::span<const float> true_ranges) {
   std::vector<PersonInView> out;
   const double half_fov = 0.5 * laser.fov_deg / kDegPerRad;
   const double r = body.leg_radius;
@@ -251,7 +253,8 @@ TrackingSimSummary write_tracking_sim(const TrackingSimConfig& cfg, const fs::pa
                       " has no samples (the file spans [" + fmt(-1, w0.file_t_min) + ", " + fmt(-1, w0.file_t_max) +
                       "] s); choose start_s and duration_s inside it");
   }
-  const Eigen::Vector2d centre = cfg.auto_centre ? Eigen::Vector2d(w0.sum / static_cast<double>(w0.samples)) : cfg.centre;
+  const Eigen::Vector2d centre =
+      cfg.auto_centre ? Eigen::Vector2d(w0.sum / static_cast<double>(w0.samples)) : cfg.centre;
 
   hal::sim::WorldConfig wc;
   wc.laser = cfg.laser;
@@ -314,8 +317,8 @@ TrackingSimSummary write_tracking_sim(const TrackingSimConfig& cfg, const fs::pa
   const long scan_every = std::lround(cfg.odom_rate_hz / cfg.scan_rate_hz);
 
   std::string head = "# 2-D laser scans, " + cfg.name + "\n" + header_source(cfg) + geometry_lines(cfg, scan, "# ");
-  head += "# t_s = stamp_s = simulated time (s from the start); r_i in metres; nan (dropout or below range_min) and inf "
-          "(no return within range_max) are invalid returns\nt_s,stamp_s";
+  head += "# t_s = stamp_s = simulated time (s from the start); r_i in metres; nan (dropout or below range_min) "
+          "and inf (no return within range_max) are invalid returns\nt_s,stamp_s";
   for (std::size_t i = 0; i < scan.ranges.size(); ++i) head += ",r" + std::to_string(i);
   scans_out.write(head + "\n");
   odom_out.write("# wheel odometry, " + cfg.name + "\n" + header_source(cfg) + "# frame odom -> child base_link; " +
@@ -327,7 +330,8 @@ TrackingSimSummary write_tracking_sim(const TrackingSimConfig& cfg, const fs::pa
                  "# t_s = stamp_s = simulated time (s)\nt_s,stamp_s,x,y,yaw,vx,wz\n");
   gt_out.write("# ground-truth people positions (simulated), " + cfg.name + "\n" + header_source(cfg) +
                "# t_s = time of the annotated scan; scan_index = 0-based data row of that scan in scans.csv;\n"
-               "# x,y metres in frame \"frame\" (the laser frame at that scan), body centre; id = simulator person id;\n" +
+               "# x,y metres in frame \"frame\" (the laser frame at that scan), body centre; "
+               "id = simulator person id;\n" +
                (cfg.include_occluded ? "# every person whose centre is within range_max and the field of view, "
                                        "visible or occluded\n"
                                      : "# a person is listed when its centre is within range_max and the field of view "
@@ -411,7 +415,8 @@ TrackingSimSummary write_tracking_sim(const TrackingSimConfig& cfg, const fs::pa
                "parent child x y z qx qy qz qw roll pitch yaw\n"
                "base_link " + kLaserFrame + " " + exact(L.x) + " " + exact(L.y) + " 0 0 0 " + exact(qz) + " " +
                exact(qw) + " 0 0 " + exact(L.yaw) + "\n"
-               "# base_link -> " + kLaserFrame + ": x " + exact(L.x) + ", y " + exact(L.y) + ", z 0, yaw " + exact(L.yaw) +
+               "# base_link -> " + kLaserFrame + ": x " + exact(L.x) + ", y " + exact(L.y) + ", z 0, yaw " +
+               exact(L.yaw) +
                " rad (" + fmt(1, L.yaw * kDegPerRad) + "\u00b0)\n"
                "# time-varying transforms (not listed above):\n"
                "#   odom -> base_link : odom.csv (robot " + to_string(cfg.path) + ")\n"

@@ -83,7 +83,8 @@ std::string tracking_sim_usage() {
          "x standing, moving on a 3 m circle at 0.5 m/s), each 90 s with 14 (zara01: 10) overlaid copies of the\n"
          "file entering every 6 (8) s and rotated by 90 degrees each, so 5 to 40 people are in view.\n"
          "  --out DIR              output folder (default out/tracking-sim); data sets in DIR/<name>/\n"
-         "  --data DIR             shared data folder holding pedestrians/ (default $CARENAV_DATA_DIR, else ../shared/data)\n"
+         "  --data DIR             shared data folder holding pedestrians/\n"
+         "                         (default $CARENAV_DATA_DIR, else ../shared/data)\n"
          "  --only a,b             default data sets to write, by name (e.g. biwi_eth_standing)\n"
          "  --trajectories FILE    one custom data set from this t_s,id,x_m,y_m CSV instead of the defaults\n"
          "  --name NAME            its folder name (default <file stem>_<path>)\n"
@@ -105,7 +106,8 @@ std::string tracking_sim_usage() {
          "  --seed S               simulator seed (default 1); same options and seed => byte-identical files\n"
          "  --quiet                no summary lines\n"
          "  --help                 this text\n"
-         "Exit status: 0 written, 2 usage or configuration error (bad option, missing file, empty window), 1 other failure.\n";
+         "Exit status: 0 written, 2 usage or configuration error (bad option, missing file, empty window),\n"
+         "1 other failure.\n";
 }
 
 int run_tracking_sim(const std::vector<std::string>& args, const fs::path& data_dir) {
@@ -155,7 +157,8 @@ int run_tracking_sim(const std::vector<std::string>& args, const fs::path& data_
     else if (a == "--copies") integer(1, 64, [](auto& c, long x) { c.copies = static_cast<int>(x); });
     else if (a == "--copy-shift") number(-1e9, 1e9, [](auto& c, double x) { c.copy_shift_s = x; });
     else if (a == "--copy-stagger") number(0.0, 1e5, [](auto& c, double x) { c.copy_stagger_s = x; });
-    else if (a == "--copy-rotation-deg") number(-3600, 3600, [](auto& c, double x) { c.copy_rotation_rad = x * kRadPerDeg; });
+    else if (a == "--copy-rotation-deg")
+      number(-3600, 3600, [](auto& c, double x) { c.copy_rotation_rad = x * kRadPerDeg; });
     else if (a == "--rotation-deg") number(-3600, 3600, [](auto& c, double x) { c.rotation_rad = x * kRadPerDeg; });
     else if (a == "--speed") number(0.01, 2.0, [](auto& c, double x) { c.speed = x; });
     else if (a == "--radius") number(0.5, 100.0, [](auto& c, double x) { c.circle_radius = x; });
@@ -167,7 +170,8 @@ int run_tracking_sim(const std::vector<std::string>& args, const fs::path& data_
     else if (a == "--noise") number(0.0, 1.0, [](auto& c, double x) { c.laser.noise_sigma = x; });
     else if (a == "--dropout") number(0.0, 1.0, [](auto& c, double x) { c.laser.dropout_probability = x; });
     else if (a == "--min-beams") integer(1, 1000, [](auto& c, long x) { c.min_visible_beams = static_cast<int>(x); });
-    else if (a == "--seed") integer(0, std::numeric_limits<long>::max(), [](auto& c, long x) { c.seed = static_cast<std::uint64_t>(x); });
+    else if (a == "--seed")
+      integer(0, std::numeric_limits<long>::max(), [](auto& c, long x) { c.seed = static_cast<std::uint64_t>(x); });
     else if (a == "--include-occluded") overrides.push_back([](TrackingSimConfig& c) { c.include_occluded = true; });
     else if (a == "--gzip") overrides.push_back([](TrackingSimConfig& c) { c.gzip = true; });
     else if (a == "--map") {
@@ -189,14 +193,16 @@ int run_tracking_sim(const std::vector<std::string>& args, const fs::path& data_
       if (!value()) break;
       const auto parts = split_commas(v);
       double x = 0, y = 0, yaw = 0;
-      if (parts.size() != 3 || !parse_double(parts[0], x) || !parse_double(parts[1], y) || !parse_double(parts[2], yaw)) {
+      if (parts.size() != 3 || !parse_double(parts[0], x) || !parse_double(parts[1], y) ||
+          !parse_double(parts[2], yaw)) {
         error = "--robot " + v + ": must be X,Y,YAW_DEG";
         break;
       }
       overrides.push_back([=](TrackingSimConfig& c) { c.robot_start = {x, y, yaw * kRadPerDeg}; });
     } else error = "unknown option " + a;
   }
-  if (error.empty() && !trajectories.empty() && !only.empty()) error = "--only selects default data sets; it cannot go with --trajectories";
+  if (error.empty() && !trajectories.empty() && !only.empty())
+    error = "--only selects default data sets; it cannot go with --trajectories";
   if (!error.empty()) {
     std::cerr << "carenav-eval tracking-sim: " << error << "\n\n" << tracking_sim_usage();
     return 2;
@@ -242,8 +248,8 @@ int run_tracking_sim(const std::vector<std::string>& args, const fs::path& data_
       return 1;
     }
     if (!quiet) {
-      std::printf("%s: %zu scans, %zu people replayed, %zu annotations, in view per scan min %d mean %.1f max %d; scans by"
-                  " people in view [0,5) [5,10) ... [40,inf):",
+      std::printf("%s: %zu scans, %zu people replayed, %zu annotations, in view per scan min %d mean %.1f max %d;"
+                  " scans by people in view [0,5) [5,10) ... [40,inf):",
                   s.folder.string().c_str(), s.scans, s.people_replayed, s.gt_rows, s.min_in_view, s.mean_in_view,
                   s.max_in_view);
       for (const std::size_t h : s.histogram) std::printf(" %zu", h);

@@ -74,8 +74,9 @@ struct PersonInView {
 /// X_map_laser with these people (+inf for no return), `scan_angles` the beam
 /// angles in the laser frame.
 std::vector<PersonInView> people_in_view(const Pose2& X_map_laser, std::span<const hal::sim::PersonState> people,
-                                         const hal::sim::PersonBodyConfig& body, const hal::sim::LaserModelConfig& laser,
-                                         std::span<const double> scan_angles, std::span<const float> true_ranges);
+                                         const hal::sim::PersonBodyConfig& body,
+                                         const hal::sim::LaserModelConfig& laser, std::span<const double> scan_angles,
+                                         std::span<const float> true_ranges);
 
 struct TrackingSimSummary {
   std::filesystem::path folder;
