@@ -11,3 +11,4 @@ carenav_test(test_eval_motion SOURCES test_motion.cpp test_motion_kstudy.cpp LIB
 carenav_test(test_eval_motion_data SOURCES test_motion_data.cpp LIBS nlohmann_json::nlohmann_json LABELS eval)
 target_compile_definitions(test_eval_motion_data PRIVATE CARENAV_EVAL_BIN="$<TARGET_FILE:carenav-eval>")
 add_dependencies(test_eval_motion_data carenav-eval)
+carenav_test(test_eval_tracking_sim SOURCES test_tracking_sim.cpp LIBS carenav::eval LABELS eval)

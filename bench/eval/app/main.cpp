@@ -19,6 +19,7 @@
 #include "carenav/eval/cli.hpp"
 #include "carenav/eval/motion_cli.hpp"
 #include "carenav/eval/suite.hpp"
+#include "carenav/eval/tracking_sim.hpp"  // tracking-sim
 
 namespace {
 
@@ -129,6 +130,12 @@ int run_scenarios(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+// tracking-sim: simulated laser data sets with truth (issue 5).
+int run_tracking_sim_command(const std::vector<std::string>& args) {
+  const char* env = std::getenv("CARENAV_DATA_DIR");
+  return run_tracking_sim(args, env != nullptr && *env != '\0' ? fs::path(env) : fs::path(CARENAV_SHARED_DATA_DIR));
+}
+
 struct Subcommand {
   std::string_view name;
   std::string_view summary;
@@ -138,6 +145,7 @@ constexpr Subcommand kSubcommands[] = {
     {"scenarios", "navigation quality over randomised scenarios, planners side by side", run_scenarios},
     {"motion", "people motion model (cv, fixed beta, marginal, stationary) against pedestrian trajectories",
      [](const std::vector<std::string>& a) { return run_motion_command(a, std::cout, std::cerr); }},
+    {"tracking-sim", "simulated laser data sets with truth from ETH/UCY trajectories", run_tracking_sim_command},
 };
 
 std::string usage() {
