@@ -51,14 +51,23 @@ people:
 estimation:
   odometry: {alpha_trans: 0.005, alpha_rot: 0.01}
   costmap: {size_x: 8.0, size_y: 8.0, resolution: 0.05, inflation_radius: 0.6}
+  # people_tracker:        # the laser people tracker (perception.mode: pipeline); the defaults:
+  #   mode: phd_legs_clusters   # legs give births, clusters update a GM-PHD | phd_legs | nn_kalman (baselines)
+  #   detection_range: 10.0     # m; person_radius: 0.25 (each track's disc for the planner)
+  #   legs: {jump_distance: 0.10, leg_width_min: 0.04, leg_width_max: 0.20, legs_gap_max: 0.50, max_range: 10.0}
+  #   clusters: {static_margin: 0.15, tolerance: 0.30, min_points: 3, max_width: 1.0, max_range: 15.0}
+  #   static_grid: {size: 20.0, resolution: 0.10}   # without a map only: structure learnt from the scans
+  #   phd: {p_detect: 0.90, clutter_intensity: 0.02, birth_weight: 0.10, extract_threshold: 0.5, max_components: 256}
+  #   nn: {gate: 9.21, min_hits: 3, max_misses: 5, max_tracks: 128}
+  #   # every key: README, Configuration; beams and mount come from `laser`
 
 planner:
   global: {lookahead: 1.5, clearance_distance: 0.8, clearance_weight: 2.0, blocked_cycles_to_replan: 10}
   dwa: {nv: 15, nw: 21, horizon_s: 3.0, dt_s: 0.1, v_max: 0.8, w_max: 1.2, acc_v: 0.8, acc_w: 2.0}
-  variant: gdwa            # gdwa | gdwa-mo (also avoids people predicted at constant velocity; needs perception.mode: oracle)
+  variant: gdwa            # gdwa | gdwa-mo (also avoids people predicted at constant velocity)
 
 perception:                # where the planner's people come from
-  mode: pipeline           # pipeline: the estimation stack (no people tracker yet: people are laser marks only)
+  mode: pipeline           # pipeline: the estimation stack; people from the laser tracker (estimation.people_tracker)
                            # oracle: the simulator's people, noisy: sigma_xy 0.05 m, sigma_v 0.10 m/s, range 10 m, 10 Hz
 
 drives:                    # CiA 402 wheel drives on CAN (DESIGN §3)

@@ -16,6 +16,18 @@ void EstimationConfig::validate(Validator& v) const {
   v.check(max_people >= 0 && max_people <= 100000, "max_people", max_people, "must be in [0, 100000]");
   v.check(std::isfinite(max_scan_extrapolation_s) && max_scan_extrapolation_s >= 0.0, "max_scan_extrapolation_s",
           max_scan_extrapolation_s, "must be >= 0");
+  // Checked whether or not the tracker runs: a typo in the section is an error in any mode.
+  v.nested("people_tracker", tracker_config());
+  v.check(std::isfinite(tracked_person_radius) && tracked_person_radius > 0.0 && tracked_person_radius <= 2.0,
+          "people_tracker.person_radius", tracked_person_radius, "must be in (0, 2] m");
+}
+
+people::PeopleTrackerConfig EstimationConfig::tracker_config() const {
+  people::PeopleTrackerConfig c = people_tracker;
+  c.laser_x = X_base_laser.x;
+  c.laser_y = X_base_laser.y;
+  c.laser_yaw = X_base_laser.yaw;
+  return c;
 }
 
 namespace {
@@ -30,6 +42,53 @@ const EstimationConfig& validated(const EstimationConfig& c) {
 EstimationPipeline::EstimationPipeline(const EstimationConfig& config)
     : config_(validated(config)), pose_(config_.pose, config_.odometry), obstacles_(config_.costmap) {
   people_.reserve(static_cast<std::size_t>(config_.max_people));
+  if (config_.track_people) {
+    const auto tc = config_.tracker_config();
+    tracker_ = std::make_unique<people::PeopleTracker>(tc);
+    // The tracker's output capacity: every track it can emit in any mode.
+    const auto n = static_cast<std::size_t>(std::max(tc.phd.max_components, tc.nn.max_tracks));
+    track_order_.resize(n);
+    track_distance_.resize(n);
+  }
+}
+
+void EstimationPipeline::set_people_map(const OccupancyGrid& map) {
+  if (tracker_) tracker_->set_map(map);
+}
+
+void EstimationPipeline::publish_tracks(std::span<const people::PersonTrack> tracks, const Pose2& X_map_base,
+                                        TimeNs stamp) {
+  const std::size_t cap = people_.capacity();
+  std::size_t n = std::min(tracks.size(), track_order_.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    track_order_[i] = static_cast<std::uint32_t>(i);
+    track_distance_[i] = (tracks[i].p - X_map_base.translation()).squaredNorm();
+  }
+  if (n > cap) {
+    // More tracks than the snapshot holds: the nearest matter to the planner. The
+    // kept ones stay in the tracker's (label) order, so the result is deterministic.
+    const auto first = track_order_.begin();
+    std::nth_element(first, first + static_cast<std::ptrdiff_t>(cap), first + static_cast<std::ptrdiff_t>(n),
+                     [&](std::uint32_t a, std::uint32_t b) {
+                       return track_distance_[a] < track_distance_[b] || (track_distance_[a] == track_distance_[b] && a < b);
+                     });
+    std::sort(first, first + static_cast<std::ptrdiff_t>(cap));
+    stats_.people_truncated += n - cap;
+    n = cap;
+  }
+  people_.resize(n);  // within the reserved capacity: no allocation
+  for (std::size_t k = 0; k < n; ++k) {
+    const people::PersonTrack& t = tracks[track_order_[k]];
+    PersonEstimate& e = people_[k];
+    e.id = t.label;
+    e.p_map = t.p;
+    e.v_map = t.v;
+    e.cov = t.cov;
+    e.radius = config_.tracked_person_radius;
+    e.weight = t.weight;
+  }
+  people_stamp_ = stamp;
+  have_people_ = true;
 }
 
 bool EstimationPipeline::on_people(const PeopleObservation& obs) {
@@ -84,6 +143,19 @@ bool EstimationPipeline::on_scan(const LaserScan& scan) {
   if (config_.clear_footprint) obstacles_.clear_disc(X_map_base.x, X_map_base.y, config_.costmap.inscribed_radius);
   obstacles_.update(scan, X_map_laser);
   costmap_dirty_ = true;  // inflation and distances are recomputed when a snapshot is taken
+
+  if (tracker_) {
+    // The people tracker in the map frame, at the pose the costmap used.
+    const auto tracks = tracker_->update(scan, X_map_base, scan.stamp);
+    if (tracker_->last_reject() == people::ScanReject::kNone) {
+      ++stats_.tracker_updates;
+      stats_.max_tracks = std::max(stats_.max_tracks, tracks.size());
+      stats_.max_components = std::max(stats_.max_components, tracker_->components().size());
+      publish_tracks(tracks, X_map_base, scan.stamp);
+    } else {
+      ++stats_.tracker_rejected;
+    }
+  }
 
   beams_ = n;
   laser_stamp_ = scan.stamp;

@@ -45,6 +45,16 @@ LaserScan scan_prototype(const ControllerConfig& c, const hal::sim::SimWorld& wo
   return c.sensors.laser.is_scip() ? LaserDevice::make_prototype(c.sensors.laser) : world.make_scan_prototype();
 }
 
+/// The estimation configuration as this run uses it: the people tracker runs in
+/// `pipeline` perception, on scans of the laser's beam count (also when a test
+/// changed the configuration after loading it).
+estimation::EstimationConfig estimation_config(const ControllerConfig& c, const LaserScan& scan_proto) {
+  estimation::EstimationConfig e = c.estimation;
+  e.track_people = c.perception.tracks_people();
+  e.people_tracker.beams = static_cast<int>(scan_proto.ranges.size());
+  return e;
+}
+
 DeviceReport report_of(const std::string& name, Mailbox<DeviceHealthSnapshot>& mb) {
   DeviceReport d;
   d.name = name;
@@ -78,7 +88,7 @@ struct Controller::Parts {
   explicit Parts(const ControllerConfig& c)
       : map(hal::load_map_server(c.map)),
         world(map, c.world, c.start, c.seed),
-        pipeline(c.estimation),
+        pipeline(estimation_config(c, scan_prototype(c, world))),
         planner(map, c.planner),
         wiring(scan_prototype(c, world), pipeline.make_snapshot_prototype()) {
     for (const auto& dc : c.sensors.depth_cameras) {
@@ -130,6 +140,8 @@ Controller::Controller(const ControllerConfig& cfg) : cfg_(cfg) {
     require_free(p.map, cfg_.goals[i].x, cfg_.goals[i].y, "goals[" + std::to_string(i) + "]", map_name);
   }
   p.pipeline.set_initial_pose(cfg_.start);
+  // The static map's structure is not people (clusters and births on it are dropped).
+  p.pipeline.set_people_map(p.map);
 
   const auto& rtc = cfg_.runtime;
   SimDevicesConfig dev;
@@ -506,6 +518,23 @@ RunResult Controller::collect(const RunOptions& options, double wall_s) {
   r.rejected_scans = es.rejected_scans;
   r.rejected_wheel_states = es.rejected_wheel_states;
   r.rejected_fixes = es.rejected_fixes;
+  if (const auto* t = p.pipeline.people_tracker()) {
+    auto& pt = r.people_tracker;
+    const auto& ps = p.pipeline.stats();
+    pt.enabled = true;
+    pt.mode = estimation::people::to_string(t->config().mode);
+    pt.map_registered = t->has_map();
+    pt.stats = t->stats();
+    pt.phd = t->phd_stats();
+    pt.legs = t->leg_stats();
+    pt.clusters = t->cluster_stats();
+    pt.nn = t->nn_stats();
+    pt.tracks = t->tracks().size();
+    pt.components = t->components().size();
+    pt.max_tracks = ps.max_tracks;
+    pt.max_components = ps.max_components;
+    pt.people_truncated = ps.people_truncated;
+  }
   r.command_hash = p.planning->command_hash();
   r.rt_settings = p.rt_settings;
   if (p.can) {

@@ -90,7 +90,7 @@ void ControllerConfig::validate(Validator& v) const {
   v.nested("perception", perception);
   if (const auto* pv = planning::find_planner_variant(planner.variant); pv && pv->needs_people) {
     v.check(perception.provides_people(), "planner.variant", planner.variant,
-            std::string(PerceptionConfig::kNoPeopleReason) + " (perception.mode is " + perception.mode + ")");
+            "needs people's positions and velocities, which perception.mode " + perception.mode + " does not give");
   }
   if (sensors.laser.is_scip()) {
     v.check(estimation.costmap.max_beams >= sensors.laser.expected_beams, "sensors.laser.expected_beams",

@@ -16,6 +16,69 @@ nlohmann::ordered_json percentiles_json(const Percentiles& p) {
   return {{"count", p.count}, {"p50_ms", p.p50_ms}, {"p90_ms", p.p90_ms}, {"p99_ms", p.p99_ms}, {"max_ms", p.max_ms}};
 }
 
+nlohmann::ordered_json people_tracker_json(const PeopleTrackerReport& t) {
+  const auto& s = t.stats;
+  nlohmann::ordered_json j = {
+      {"mode", t.mode},
+      {"map_registered", t.map_registered},
+      {"scans",
+       {{"accepted", s.scans_accepted},
+        {"rejected",
+         {{"beam_count", s.rejected_beam_count},
+          {"time_backwards", s.rejected_time_backwards},
+          {"time_repeated", s.rejected_time_repeated},
+          {"bad_geometry", s.rejected_bad_geometry},
+          {"bad_pose", s.rejected_bad_pose}}}}},
+      {"beams",
+       {{"valid", s.beams.valid},
+        {"nan", s.beams.nan},
+        {"inf", s.beams.inf},
+        {"below_min", s.beams.below_min},
+        {"max_range", s.beams.max_range}}},
+      {"legs",
+       {{"detections", t.legs.detections},
+        {"dropped_over_capacity", t.legs.dropped_over_capacity},
+        {"legs_apart", t.legs.legs_apart},
+        {"one_leg_hidden", t.legs.one_leg_hidden},
+        {"legs_together", t.legs.legs_together}}},
+      {"clusters",
+       {{"clusters", t.clusters.clusters},
+        {"rejected_size", t.clusters.rejected_size},
+        {"dropped_over_capacity", t.clusters.dropped_over_capacity},
+        {"points_static", t.clusters.points_static},
+        {"points_kept", t.clusters.points_kept}}},
+      {"tracks",
+       {{"last", t.tracks},
+        {"max", t.max_tracks},
+        {"non_finite_dropped", s.non_finite_tracks_dropped},
+        {"truncated_for_planner", t.people_truncated}}}};
+  if (t.mode == "nn_kalman") {
+    j["nn"] = {{"steps", t.nn.steps},
+               {"created", t.nn.created},
+               {"deleted", t.nn.deleted},
+               {"updates", t.nn.updates},
+               {"detections_dropped", t.nn.detections_dropped},
+               {"tracks_full", t.nn.tracks_full},
+               {"covariance_repairs", t.nn.covariance_repairs}};
+  } else {
+    j["phd"] = {{"steps", t.phd.steps},
+                {"components", t.components},
+                {"max_components", t.max_components},
+                {"capped", t.phd.capped},
+                {"cap_active", t.phd.cap_active},
+                {"births", t.phd.births},
+                {"births_dropped", t.phd.births_dropped},
+                {"measurements_dropped", t.phd.measurements_dropped},
+                {"pairs_dropped", t.phd.pairs_dropped},
+                {"pruned", t.phd.pruned},
+                {"merged", t.phd.merged},
+                {"covariance_repairs", t.phd.covariance_repairs},
+                {"non_finite_dropped", t.phd.non_finite_dropped},
+                {"expected_people", t.phd.total_weight}};
+  }
+  return j;
+}
+
 }  // namespace
 
 std::string hex64(std::uint64_t v) {
@@ -58,6 +121,7 @@ std::string summary_json(const RunResult& r) {
   j["queue_drops"] = {{"scans", r.drops_scans}, {"wheel_states", r.drops_wheel_states}, {"fixes", r.drops_fixes}};
   j["rejected_inputs"] = {
       {"scans", r.rejected_scans}, {"wheel_states", r.rejected_wheel_states}, {"fixes", r.rejected_fixes}};
+  if (r.people_tracker.enabled) j["people_tracker"] = people_tracker_json(r.people_tracker);
   j["watchdog_trips"] = r.watchdog_trips;
   if (!r.safe_reason.empty()) {
     j["safe_state"] = {{"reason", r.safe_reason}, {"detail", r.safe_detail}, {"time_s", r.safe_time_s}};
@@ -117,6 +181,17 @@ void print_report(const RunResult& r, std::ostream& os) {
                 static_cast<unsigned long long>(r.drops_scans), static_cast<unsigned long long>(r.drops_wheel_states),
                 static_cast<unsigned long long>(r.drops_fixes), static_cast<unsigned long long>(r.watchdog_trips));
   os << line;
+  if (r.people_tracker.enabled) {
+    const auto& t = r.people_tracker;
+    const auto& s = t.stats;
+    const std::uint64_t rejected = s.rejected_beam_count + s.rejected_time_backwards + s.rejected_time_repeated +
+                                   s.rejected_bad_geometry + s.rejected_bad_pose;
+    std::snprintf(line, sizeof line, "  people tracker (%s): %llu scans, %llu rejected, up to %zu tracks and %zu components%s\n",
+                  t.mode.c_str(), static_cast<unsigned long long>(s.scans_accepted),
+                  static_cast<unsigned long long>(rejected), t.max_tracks, t.max_components,
+                  t.phd.capped > 0 ? " (component cap reached)" : "");
+    os << line;
+  }
   if (!r.safe_reason.empty()) {
     std::snprintf(line, sizeof line, "  SAFE STATE at %.2f s: %s (%s)\n", r.safe_time_s, r.safe_reason.c_str(),
                   r.safe_detail.c_str());

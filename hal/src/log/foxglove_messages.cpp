@@ -56,6 +56,22 @@ json cylinder(double x, double y, double z, double yaw, double sx, double sy, do
           {"color", color_json(c)}};
 }
 
+/// A flat elliptic cylinder at (x, y) for the covariance [cxx cxy; cxy cyy]:
+/// principal axes from the eigen-decomposition, half-axes sigma_scale · σ.
+json ellipse_cylinder(double x, double y, double z, double cxx, double cxy, double cyy, double sigma_scale,
+                      const Color& c) {
+  Eigen::Matrix2d cov;
+  cov << cxx, cxy, cxy, cyy;
+  if (!cov.allFinite()) cov.setZero();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  const Eigen::Vector2d var = eig.eigenvalues().cwiseMax(0.0);
+  const Eigen::Vector2d major = eig.eigenvectors().col(1);
+  const double yaw = std::atan2(major.y(), major.x());
+  const double ax = 2.0 * sigma_scale * std::sqrt(var(1));
+  const double ay = 2.0 * sigma_scale * std::sqrt(var(0));
+  return cylinder(x, y, z, yaw, ax, ay, 0.02, c);
+}
+
 std::string grid_json(TimeNs stamp, std::string_view frame_id, const GridGeometry& g,
                       std::span<const std::uint8_t> cells) {
   if (cells.size() != g.size()) {
@@ -137,15 +153,9 @@ std::string people_scene(TimeNs stamp, std::string_view frame_id, std::span<cons
     const double x = p.p_map.x(), y = p.p_map.y();
     const double d = 2.0 * p.radius;
     e["cylinders"].push_back(cylinder(x, y, 0.5 * style.height, 0.0, d, d, style.height, style.body));
-    // Covariance ellipse: principal axes from the eigen-decomposition of the 2x2 block.
-    const Eigen::Matrix2d cov = 0.5 * (p.cov.topLeftCorner<2, 2>() + p.cov.topLeftCorner<2, 2>().transpose());
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
-    const Eigen::Vector2d var = eig.eigenvalues().cwiseMax(0.0);
-    const Eigen::Vector2d major = eig.eigenvectors().col(1);
-    const double yaw = std::atan2(major.y(), major.x());
-    const double ax = 2.0 * style.sigma_scale * std::sqrt(var(1));
-    const double ay = 2.0 * style.sigma_scale * std::sqrt(var(0));
-    e["cylinders"].push_back(cylinder(x, y, 0.01, yaw, ax, ay, 0.02, style.ellipse));
+    // Covariance ellipse of the (symmetrised) 2x2 position block.
+    e["cylinders"].push_back(ellipse_cylinder(x, y, 0.01, p.cov(0, 0), 0.5 * (p.cov(0, 1) + p.cov(1, 0)), p.cov(1, 1),
+                                              style.sigma_scale, style.ellipse));
     e["texts"].push_back({{"pose", pose_json(x, y, style.height + 0.2, 0.0)},
                           {"billboard", true},
                           {"font_size", 14.0},
@@ -155,6 +165,21 @@ std::string people_scene(TimeNs stamp, std::string_view frame_id, std::span<cons
     entities.push_back(std::move(e));
   }
   const json j = {{"deletions", delete_all(stamp)}, {"entities", std::move(entities)}};
+  return dump(j);
+}
+
+std::string gaussians_scene(TimeNs stamp, std::string_view frame_id, std::string_view entity_id,
+                            std::span<const GaussianMarker> markers, const MarkerStyle& style) {
+  json e = entity(stamp, frame_id, std::string(entity_id));
+  const double d = style.point_diameter;
+  for (const auto& m : markers) {
+    e["spheres"].push_back(
+        {{"pose", pose_json(m.x, m.y, style.point_z, 0.0)}, {"size", vec3(d, d, d)}, {"color", color_json(style.point)}});
+    if (style.ellipses) {
+      e["cylinders"].push_back(ellipse_cylinder(m.x, m.y, 0.01, m.cxx, m.cxy, m.cyy, style.sigma_scale, style.ellipse));
+    }
+  }
+  const json j = {{"deletions", delete_all(stamp)}, {"entities", json::array({std::move(e)})}};
   return dump(j);
 }
 

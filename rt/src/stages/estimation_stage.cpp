@@ -43,6 +43,10 @@ void EstimationStage::tick(TimeNs now) {
     if (pipeline_.on_scan(scan_)) {
       folded = true;
       newest = scan_.stamp;
+      const auto* tracker = pipeline_.people_tracker();
+      if (tap_ && tracker && tracker->last_reject() == estimation::people::ScanReject::kNone) {
+        tap_->on_people_tracked(*tracker, scan_.stamp);
+      }
     } else {
       ++stats_.rejected_scans;
     }

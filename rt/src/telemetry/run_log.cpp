@@ -28,6 +28,8 @@ enum Ch : std::size_t {
   kPlanLocal,
   kPeopleTrue,
   kPeopleEstimate,
+  kPeopleDetections,
+  kPeopleClusters,
   kCostmap,
   kNavigationFunction,
   kMap,
@@ -57,6 +59,8 @@ constexpr std::array<ChannelDef, kChannelCount> kChannels = {{
     {"/plan/local", "foxglove.SceneUpdate"},
     {"/people/true", "foxglove.SceneUpdate"},
     {"/people/estimate", "foxglove.SceneUpdate"},
+    {"/people/detections", "foxglove.SceneUpdate"},
+    {"/people/clusters", "foxglove.SceneUpdate"},
     {"/costmap", "foxglove.Grid"},
     {"/navigation_function", "foxglove.Grid"},
     {"/map", "foxglove.Grid"},
@@ -83,6 +87,12 @@ std::vector<PersonEstimate> people_of(std::span<const PersonRecord> in) {
     out[i].cov(1, 1) = in[i].cyy;
     out[i].radius = in[i].radius;
   }
+  return out;
+}
+
+std::vector<fg::GaussianMarker> markers_of(std::span<const GaussianRecord> in) {
+  std::vector<fg::GaussianMarker> out(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) out[i] = {in[i].x, in[i].y, in[i].cxx, in[i].cxy, in[i].cyy};
   return out;
 }
 
@@ -173,6 +183,7 @@ struct RunLog::Impl {
   void format_planner(const PlannerRecord& r);
   void format_grid(const GridRecord& g);
   void format_truth(const TruthRecord& r);
+  void format_tracker(const PeopleTrackerRecord& r);
   void poll_events(TimeNs now);
 };
 
@@ -235,6 +246,22 @@ void RunLog::Impl::format_truth(const TruthRecord& r) {
   fg::PeopleStyle style;
   style.body = {0.9, 0.3, 0.9, 0.5};
   add(r.stamp, kPeopleTrue, fg::people_scene(r.stamp, "map", people_of(std::span(r.people.data(), r.n_people)), style));
+}
+
+void RunLog::Impl::format_tracker(const PeopleTrackerRecord& r) {
+  // Leg detections: green points; cluster centres: orange points with 2σ ellipses.
+  fg::MarkerStyle legs;
+  legs.ellipses = false;
+  legs.point_diameter = 0.06;
+  add(r.tick_time, kPeopleDetections,
+      fg::gaussians_scene(r.stamp, "map", "legs", markers_of(std::span(r.detections.data(), r.n_detections)), legs),
+      r.stamp);
+  fg::MarkerStyle clusters;
+  clusters.point = {1.0, 0.55, 0.0, 0.9};
+  clusters.ellipse = {1.0, 0.55, 0.0, 0.3};
+  add(r.tick_time, kPeopleClusters,
+      fg::gaussians_scene(r.stamp, "map", "clusters", markers_of(std::span(r.clusters.data(), r.n_clusters)), clusters),
+      r.stamp);
 }
 
 void RunLog::Impl::poll_events(TimeNs now) {
@@ -337,6 +364,8 @@ void RunLog::drain(TimeNs now) {
     m.add(r.tick_time, kScanInput, encode_scan_input({r.tick, r.tick_time}, r.scan), r.scan.stamp);
     m.add(r.tick_time, kScan, laser_scan_mm(r.scan, {}), r.scan.stamp);
   })) {
+  }
+  while (m.q.people_tracker.pop_with([&](const PeopleTrackerRecord& r) { m.format_tracker(r); })) {
   }
   while (m.q.truth.pop_with([&](const TruthRecord& r) { m.format_truth(r); })) {
   }

@@ -22,6 +22,10 @@ GridRecord grid_slot(const estimation::LocalCostmap& costmap, const GridGeometry
   return g;
 }
 
+GaussianRecord gaussian_of(const estimation::people::Measurement& m) {
+  return {m.z.x(), m.z.y(), m.R(0, 0), m.R(0, 1), m.R(1, 1)};
+}
+
 PersonRecord person_of(const PersonEstimate& p) {
   return {p.id, p.p_map.x(), p.p_map.y(), p.v_map.x(), p.v_map.y(), p.cov(0, 0), p.cov(0, 1), p.cov(1, 1), p.radius};
 }
@@ -47,6 +51,25 @@ void EstimationRecorder::on_people(const PeopleObservation& o) {
   std::copy_n(in.begin(), n, people_.obs.people.begin());
   people_.obs.count = static_cast<std::uint32_t>(n);
   q_.people_inputs.push(people_);
+}
+
+void EstimationRecorder::on_people_tracked(const estimation::people::PeopleTracker& t, TimeNs stamp) {
+  PeopleTrackerRecord& r = tracker_;
+  r.tick = tick_;
+  r.tick_time = now_;
+  r.stamp = stamp;
+  const auto legs = t.detections();
+  r.detections_total = static_cast<std::uint32_t>(legs.size());
+  r.n_detections = static_cast<std::uint32_t>(std::min(legs.size(), kMaxDetections));
+  for (std::uint32_t i = 0; i < r.n_detections; ++i) r.detections[i] = gaussian_of(legs[i].m);
+  // Only the cluster module's measurements: in phd_legs and nn_kalman modes the
+  // legs are the measurements and no clusters are extracted.
+  const bool clusters = t.config().mode == estimation::people::TrackerMode::kPhdLegsClusters;
+  const auto cl = clusters ? t.clusters() : std::span<const estimation::people::Cluster>{};
+  r.clusters_total = static_cast<std::uint32_t>(cl.size());
+  r.n_clusters = static_cast<std::uint32_t>(std::min(cl.size(), kMaxClusters));
+  for (std::uint32_t i = 0; i < r.n_clusters; ++i) r.clusters[i] = gaussian_of(cl[i].m);
+  q_.people_tracker.push(r);
 }
 
 void EstimationRecorder::on_wheel_state(const WheelState& s) {

@@ -53,13 +53,15 @@ struct VelocityCommand {
   std::uint64_t cycle = 0;  ///< planner cycle that issued it
 };
 
-/// A person as known to the controller (true in the simulator, tracked later).
+/// A person as known to the controller: the simulator's (oracle perception) or a
+/// track of the laser people tracker (pipeline perception).
 struct PersonEstimate {
-  std::uint32_t id = 0;
+  std::uint32_t id = 0;  ///< the oracle's person id, or the track's label
   Eigen::Vector2d p_map = Eigen::Vector2d::Zero();  ///< m
   Eigen::Vector2d v_map = Eigen::Vector2d::Zero();  ///< m/s
-  Eigen::Matrix4d cov = Eigen::Matrix4d::Identity() * 1e-4;
+  Eigen::Matrix4d cov = Eigen::Matrix4d::Identity() * 1e-4;  ///< [x, y, vx, vy]
   double radius = 0.3;  ///< m
+  double weight = 1.0;  ///< existence weight in [0, 1] (a track's PHD mass; 1 for the oracle)
 };
 
 }  // namespace carenav

@@ -1,8 +1,10 @@
 #pragma once
 // The estimation step, independent of threads and clocks: odometry + fixes → pose,
-// laser → local costmap, both → WorldSnapshot for the planner. The runtime drains
-// its queues into the on_*() methods and publishes snapshot() after each scan.
+// laser → local costmap and (with track_people) the laser people tracker, all →
+// WorldSnapshot for the planner. The runtime drains its queues into the on_*()
+// methods and publishes snapshot() after each scan.
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -15,6 +17,7 @@
 #include "carenav/estimation/localisation/pose_estimator.hpp"
 #include "carenav/estimation/localisation/wheel_odometry.hpp"
 #include "carenav/estimation/obstacles/obstacle_layer.hpp"
+#include "carenav/estimation/people/people_tracker.hpp"
 #include "carenav/estimation/world_snapshot.hpp"
 
 namespace carenav::estimation {
@@ -27,7 +30,17 @@ struct EstimationConfig {
   int max_people = 64;                    ///< capacity reserved in the snapshot
   double max_scan_extrapolation_s = 0.1;  ///< s, the pose is carried to the scan stamp at most this far
   bool clear_footprint = true;            ///< free the inscribed disc under the robot before each scan
-  void validate(Validator& v) const;      ///< nested: odometry.*, pose.*, costmap.*
+  /// Run the laser people tracker on every scan and report its tracks as the
+  /// snapshot's people (the runtime sets it for `perception.mode: pipeline`).
+  bool track_people = false;
+  /// The tracker's configuration (YAML estimation.people_tracker). Its beams and
+  /// laser mount are overwritten from `people_tracker.beams` as the runtime sets
+  /// it (the laser's beam count) and from X_base_laser.
+  people::PeopleTrackerConfig people_tracker;
+  double tracked_person_radius = 0.25;    ///< m, body disc reported with each track (the planner's person)
+  void validate(Validator& v) const;      ///< nested: odometry.*, pose.*, costmap.*, people_tracker.*
+  /// The tracker's configuration with the laser mount filled in from X_base_laser.
+  people::PeopleTrackerConfig tracker_config() const;
 };
 
 class EstimationPipeline {
@@ -40,7 +53,10 @@ class EstimationPipeline {
   [[nodiscard]] bool on_fix(const LocalisationFix& f) { return pose_.on_fix(f); }            ///< real-time safe
 
   /// Folds a scan into the costmap (recentre, footprint clearing, marking and
-  /// clearing); inflation and the distance field wait for the next snapshot(), so
+  /// clearing) and, with track_people, runs the people tracker on it in the map
+  /// frame at the same pose; its tracks (the nearest max_people when there are
+  /// more, counted) become the people of the next snapshots, stamped with the
+  /// scan's time. Inflation and the distance field wait for the next snapshot(), so
   /// a 40 Hz laser costs one distance transform per snapshot, not per scan.
   /// The laser pose is the latest X_map_base carried to the scan stamp with the
   /// odometry twist (|Δt| ≤ max_scan_extrapolation_s); beams are not de-skewed.
@@ -63,9 +79,16 @@ class EstimationPipeline {
   /// the newest observation replaces the people of the next snapshots. Rejects and
   /// counts an observation whose stamp is older than the last accepted one; keeps
   /// the first max_people of a larger one (counted). In `pipeline` perception
-  /// nothing calls this and the snapshot has no people until the people tracker
-  /// lands (it will fill the same people). Real-time safe.
+  /// nothing calls this: with track_people the tracker's tracks fill the same
+  /// people at every accepted scan (on_scan). Real-time safe.
   [[nodiscard]] bool on_people(const PeopleObservation& obs);
+
+  /// Registers the static map with the people tracker (its structure is removed
+  /// from the clusters and from the births); no-op without track_people. Call
+  /// before the run. Not real-time safe (distance transform of the map).
+  void set_people_map(const OccupancyGrid& map);
+  /// The tracker (track_people), else nullptr.
+  const people::PeopleTracker* people_tracker() const { return tracker_.get(); }
 
   /// Finalises the costmap if scans were folded since the last call, then fills a
   /// caller-owned snapshot shaped by make_snapshot_prototype(), people included
@@ -92,6 +115,10 @@ class EstimationPipeline {
     std::uint64_t people_observations = 0;   ///< accepted on_people() calls
     std::uint64_t people_rejected_stamp = 0; ///< older than the last accepted observation
     std::uint64_t people_truncated = 0;      ///< people beyond max_people dropped
+    std::uint64_t tracker_updates = 0;       ///< scans the people tracker accepted
+    std::uint64_t tracker_rejected = 0;      ///< scans folded here that the tracker rejected (its stats say why)
+    std::size_t max_tracks = 0;              ///< most tracks after one scan
+    std::size_t max_components = 0;          ///< most PHD components after one scan
   };
   const Stats& stats() const { return stats_; }
   std::uint64_t rejected_scans() const {
@@ -99,6 +126,8 @@ class EstimationPipeline {
   }
 
  private:
+  void publish_tracks(std::span<const people::PersonTrack> tracks, const Pose2& X_map_base, TimeNs stamp);
+
   EstimationConfig config_;
   PoseEstimator pose_;
   bool costmap_dirty_ = false;
@@ -108,6 +137,9 @@ class EstimationPipeline {
   std::uint64_t scan_seq_ = 0;
   bool have_scan_ = false;
   std::vector<PersonEstimate> people_;  ///< capacity max_people
+  std::unique_ptr<people::PeopleTracker> tracker_;  ///< track_people only
+  std::vector<std::uint32_t> track_order_;          ///< scratch: tracks by distance (tracker's capacity)
+  std::vector<double> track_distance_;
   TimeNs people_stamp_ = 0;
   bool have_people_ = false;
   Stats stats_;

@@ -19,7 +19,7 @@ struct WorldSnapshot {
   LocalCostmap costmap;
   /// People known to the controller, as of people_stamp: in `oracle` perception the
   /// simulator's people with noise (EstimationPipeline::on_people); in `pipeline`
-  /// perception empty until the people tracker lands, which fills this same field.
+  /// perception the laser people tracker's tracks (label as id, existence weight).
   /// Capacity reserved at start-up (max_people), size() ≤ capacity.
   std::vector<PersonEstimate> people;
   TimeNs people_stamp = 0;     ///< time the people's positions and velocities refer to

@@ -2,8 +2,9 @@
 // Where the planner's people come from (YAML `perception:`).
 //   oracle:   the simulator's true people, with Gaussian noise and a covariance, at
 //             people_rate_hz (hal::sim::PeopleOracle → Wiring::people → estimation).
-//   pipeline: the real estimation stack. Until the people tracker lands it reports
-//             no people: they reach the planner only as laser marks in the costmap.
+//   pipeline: the real estimation stack: the laser people tracker
+//             (estimation.people_tracker) runs on every scan in the estimation
+//             stage and its tracks are the planner's people.
 #include <string>
 
 #include "carenav/core/validation.hpp"
@@ -18,12 +19,11 @@ struct PerceptionConfig {
   hal::sim::PeopleOracleConfig oracle;
 
   bool is_oracle() const { return mode == "oracle"; }
-  /// Whether this perception gives people's positions and velocities. The one place
-  /// that the people tracker issue changes to let `pipeline` serve gdwa-mo & co.
-  bool provides_people() const { return is_oracle(); }
-  /// Why provides_people() is false, for the configuration error.
-  static constexpr const char* kNoPeopleReason =
-      "needs people's velocities; the people tracker is not implemented yet — use perception.mode: oracle";
+  /// Whether this perception gives people's positions and velocities: both do
+  /// (the oracle's noisy truth, or the people tracker's tracks).
+  bool provides_people() const { return is_oracle() || mode == "pipeline"; }
+  /// Whether the estimation stage runs the laser people tracker.
+  bool tracks_people() const { return mode == "pipeline"; }
 
   void validate(Validator& v) const;
 };

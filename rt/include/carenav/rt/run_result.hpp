@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "carenav/estimation/people/people_tracker.hpp"
 #include "carenav/hal/sim/sim_world.hpp"
 #include "carenav/rt/stages/planner_stage.hpp"
 #include "carenav/rt/stages/sim_devices_stage.hpp"
@@ -30,6 +31,21 @@ struct DeviceReport {
   std::vector<std::pair<std::string, std::uint64_t>> counters;  ///< device-specific counters
 };
 
+/// The laser people tracker's statistics over the run (`pipeline` perception).
+struct PeopleTrackerReport {
+  bool enabled = false;           ///< false: oracle perception, no tracker ran
+  std::string mode;               ///< phd_legs_clusters | phd_legs | nn_kalman
+  bool map_registered = false;    ///< the static map's structure was removed
+  estimation::people::PeopleTrackerStats stats;  ///< scans accepted / rejected by reason, bad beams
+  estimation::people::PhdStats phd;
+  estimation::people::LegDetectorStats legs;
+  estimation::people::ClusterStats clusters;
+  estimation::people::NnKalmanStats nn;
+  std::size_t tracks = 0, components = 0;          ///< after the last scan
+  std::size_t max_tracks = 0, max_components = 0;  ///< most after one scan
+  std::uint64_t people_truncated = 0;              ///< tracks beyond estimation.max_people not given to the planner
+};
+
 struct RunResult {
   Outcome outcome = Outcome::Running;
   bool realtime = false;
@@ -53,6 +69,7 @@ struct RunResult {
   std::uint64_t fallback_cycles = 0;
   std::uint64_t replans = 0;
   std::uint64_t rejected_scans = 0, rejected_wheel_states = 0, rejected_fixes = 0;
+  PeopleTrackerReport people_tracker;
   std::uint64_t command_hash = 0;
   std::string rt_settings;       ///< what the real-time settings achieved
   std::string safe_reason;       ///< SafeReason name if the safety latch was set, else empty

@@ -101,6 +101,8 @@ class PeopleTracker {
   ScanReject last_reject() const { return stats_.last_reject; }
   const PeopleTrackerStats& stats() const { return stats_; }
   const PhdStats& phd_stats() const { return phd_.stats(); }
+  /// The GM-PHD mixture after the last scan (empty in nn_kalman mode).
+  std::span<const PhdComponent> components() const { return phd_.components(); }
   const LegDetectorStats& leg_stats() const { return legs_.stats(); }
   const ClusterStats& cluster_stats() const { return clusters_.stats(); }
   const NnKalmanStats& nn_stats() const { return nn_.stats(); }

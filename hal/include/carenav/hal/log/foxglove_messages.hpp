@@ -48,6 +48,28 @@ struct PeopleStyle {
 std::string people_scene(TimeNs stamp, std::string_view frame_id, std::span<const PersonEstimate> people,
                          const PeopleStyle& style = {});
 
+/// A 2-D Gaussian to draw: a mean and its position covariance (a detection, a
+/// cluster centre).
+struct GaussianMarker {
+  double x = 0.0, y = 0.0;                  ///< m
+  double cxx = 0.0, cxy = 0.0, cyy = 0.0;   ///< m²
+};
+
+struct MarkerStyle {
+  double point_diameter = 0.08;  ///< m, sphere at each mean
+  double point_z = 0.1;          ///< m, height of the spheres above the floor
+  bool ellipses = true;          ///< also a flat ellipse per marker (sigma_scale standard deviations)
+  double sigma_scale = 2.0;
+  Color point{0.1, 0.9, 0.3, 0.9};
+  Color ellipse{0.1, 0.9, 0.3, 0.3};
+};
+
+/// foxglove.SceneUpdate with one entity `entity_id` holding a sphere per marker
+/// and, with style.ellipses, a flat elliptic cylinder for its covariance; it
+/// first deletes every entity on the topic (an empty set clears the view).
+std::string gaussians_scene(TimeNs stamp, std::string_view frame_id, std::string_view entity_id,
+                            std::span<const GaussianMarker> markers, const MarkerStyle& style = {});
+
 struct ScenePath {
   std::string id;                       ///< entity id, e.g. "global_path", "dwa/best"
   std::vector<Eigen::Vector2d> points;  ///< m, in the scene's frame

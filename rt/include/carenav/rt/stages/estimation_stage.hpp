@@ -23,6 +23,9 @@ class EstimationTap {
   virtual void on_fix(const LocalisationFix&) {}
   virtual void on_scan(const LaserScan&) {}
   virtual void on_people(const PeopleObservation&) {}
+  /// After a scan the people tracker accepted (`pipeline` perception): its
+  /// detections, clusters and tracks of that scan, taken at `stamp`.
+  virtual void on_people_tracked(const estimation::people::PeopleTracker&, TimeNs /*stamp*/) {}
 };
 
 class EstimationStage final : public Stage {

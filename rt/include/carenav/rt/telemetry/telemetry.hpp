@@ -30,6 +30,8 @@ inline constexpr std::size_t kMaxPeople = 32;             ///< people per record
 inline constexpr std::size_t kMaxTrajectoryPoints = 64;   ///< poses per logged trajectory (longer ones subsampled)
 inline constexpr std::size_t kCandidates = 8;             ///< candidate trajectories logged per cycle
 inline constexpr std::size_t kMaxPathPoints = 4096;       ///< global path points per record (truncated beyond)
+inline constexpr std::size_t kMaxDetections = 64;         ///< leg detections per tracker record; more are cut (counted)
+inline constexpr std::size_t kMaxClusters = 64;           ///< cluster centres per tracker record; more are cut (counted)
 
 struct Point2 {
   double x = 0.0, y = 0.0;
@@ -69,6 +71,25 @@ struct PersonRecord {
   double x = 0, y = 0, vx = 0, vy = 0;
   double cxx = 0, cxy = 0, cyy = 0;  ///< position covariance, m²
   double radius = 0;
+};
+
+/// A mean and its position covariance, map frame.
+struct GaussianRecord {
+  double x = 0, y = 0;
+  double cxx = 0, cxy = 0, cyy = 0;  ///< m²
+};
+
+/// One scan of the people tracker (`pipeline` perception) as the estimation stage
+/// ran it: the leg detections and the cluster centres (the filter's measurements),
+/// in the map frame. The tracks reach the log through the snapshot (PlannerRecord).
+struct PeopleTrackerRecord {
+  std::uint64_t tick = 0;
+  TimeNs tick_time = 0;
+  TimeNs stamp = 0;  ///< the scan's
+  std::uint32_t detections_total = 0, n_detections = 0;
+  std::array<GaussianRecord, kMaxDetections> detections{};
+  std::uint32_t clusters_total = 0, n_clusters = 0;
+  std::array<GaussianRecord, kMaxClusters> clusters{};
 };
 
 struct TrajectoryRecord {
@@ -133,12 +154,14 @@ struct TelemetryQueues {
   SpscQueue<InputRecord, 1024> inputs;  ///< estimation thread
   SpscQueue<PeopleInputRecord, 64> people_inputs;  ///< estimation thread (6 s at 10 Hz)
   SpscQueue<ScanRecord, 128> scans;     ///< estimation thread
+  SpscQueue<PeopleTrackerRecord, 128> people_tracker;  ///< estimation thread (3 s at 40 Hz)
   SpscQueue<PlannerRecord, 64> planner; ///< planner thread
   SpscQueue<GridRecord, 4> grids;       ///< planner thread
   SpscQueue<TruthRecord, 64> truth;     ///< simulator thread
 
   std::uint64_t drops() const {
-    return inputs.drops() + people_inputs.drops() + scans.drops() + planner.drops() + grids.drops() + truth.drops();
+    return inputs.drops() + people_inputs.drops() + scans.drops() + people_tracker.drops() + planner.drops() +
+           grids.drops() + truth.drops();
   }
 };
 
@@ -154,6 +177,7 @@ class EstimationRecorder final : public EstimationTap {
   void on_fix(const LocalisationFix& f) override;
   void on_scan(const LaserScan& s) override;
   void on_people(const PeopleObservation& o) override;
+  void on_people_tracked(const estimation::people::PeopleTracker& t, TimeNs stamp) override;
 
  private:
   TelemetryQueues& q_;
@@ -162,6 +186,7 @@ class EstimationRecorder final : public EstimationTap {
   InputRecord input_;
   ScanRecord scan_;
   PeopleInputRecord people_;
+  PeopleTrackerRecord tracker_;
 };
 
 /// Runs after the planner stage on its thread: one PlannerRecord per cycle and,
