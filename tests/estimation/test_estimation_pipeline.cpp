@@ -287,3 +287,113 @@ TEST(EstimationPipeline, PeopleObservationsReachTheSnapshotNewestFirstAndAreBoun
 
 }  // namespace
 }  // namespace carenav::estimation
+
+namespace carenav::estimation {
+namespace {
+
+/// A scan from the origin of a wall at x = 6 m with people standing in front of
+/// it, each as two legs (discs of radius 0.06 m, 0.2 m apart across the beam).
+LaserScan people_scan(const std::vector<Eigen::Vector2d>& people, TimeNs stamp) {
+  LaserScan s = wall_scan(1081, 6.0, stamp);
+  for (std::size_t i = 0; i < s.ranges.size(); ++i) {
+    const Eigen::Vector2d d(std::cos(s.angle(i)), std::sin(s.angle(i)));
+    for (const auto& p : people) {
+      for (const double side : {-0.1, 0.1}) {
+        const Eigen::Vector2d c = p + side * Eigen::Vector2d(-p.y(), p.x()).normalized();
+        const double b = d.dot(c), disc = b * b - (c.squaredNorm() - 0.06 * 0.06);
+        if (disc < 0.0) continue;
+        const double r = b - std::sqrt(disc);
+        if (r > 0.0 && r < static_cast<double>(s.ranges[i])) s.ranges[i] = static_cast<float>(r);
+      }
+    }
+  }
+  return s;
+}
+
+EstimationConfig tracking_config(int max_people) {
+  EstimationConfig c = config();
+  c.track_people = true;
+  c.max_people = max_people;
+  c.X_base_laser = {};
+  c.people_tracker.beams = 1081;
+  // No map here, and people who stand still would become structure in the
+  // online grid within half a second.
+  c.people_tracker.use_online_static_grid = false;
+  return c;
+}
+
+TEST(EstimationPipeline, PeopleTrackerTracksFillTheSnapshot) {
+  EstimationPipeline p(tracking_config(64));
+  ASSERT_NE(p.people_tracker(), nullptr);
+  WorldSnapshot snap = p.make_snapshot_prototype();
+  snap.people.push_back(PersonEstimate{});  // so that data() is the reserved buffer
+  const auto* people = snap.people.data();
+  p.set_initial_pose({});
+  std::vector<LaserScan> scans;  // one second at 40 Hz, a person walking at 0.5 m/s along y
+  for (int k = 0; k < 40; ++k) {
+    const double t = 0.025 * k;
+    scans.push_back(people_scan({{3.0, -0.25 + 0.5 * t}}, from_seconds(1.0 + t)));
+  }
+  const std::uint64_t before = carenav::testing::thread_allocations();
+  for (const auto& s : scans) ASSERT_TRUE(p.on_scan(s));
+  p.snapshot(snap);
+  EXPECT_EQ(carenav::testing::thread_allocations(), before) << "the tracker or the snapshot allocated";
+  EXPECT_EQ(snap.people.data(), people);
+  EXPECT_EQ(p.stats().tracker_updates, 40u);
+  ASSERT_EQ(snap.people.size(), 1u);
+  const PersonEstimate& e = snap.people[0];
+  EXPECT_GT(e.id, 0u) << "the track's label";
+  EXPECT_NEAR(e.p_map.x(), 3.0, 0.2);
+  EXPECT_NEAR(e.p_map.y(), -0.25 + 0.5 * 0.975, 0.2);
+  EXPECT_NEAR(e.v_map.y(), 0.5, 0.3);
+  EXPECT_GT(e.weight, 0.5);
+  EXPECT_LE(e.weight, 1.0);
+  EXPECT_DOUBLE_EQ(e.radius, 0.25);
+  EXPECT_GT(e.cov(2, 2), 0.0) << "the 4x4 covariance";
+  EXPECT_EQ(snap.people_stamp, from_seconds(1.975)) << "the last scan's time";
+}
+
+TEST(EstimationPipeline, MoreTracksThanMaxPeopleKeepsTheNearest) {
+  EstimationPipeline p(tracking_config(2));
+  WorldSnapshot snap = p.make_snapshot_prototype();
+  p.set_initial_pose({});
+  const std::vector<Eigen::Vector2d> crowd{{4.5, -0.3}, {2.0, -1.0}, {3.0, 1.0}};  // apart in bearing
+  for (int k = 0; k < 40; ++k) ASSERT_TRUE(p.on_scan(people_scan(crowd, from_seconds(1.0 + 0.025 * k))));
+  p.snapshot(snap);
+  ASSERT_EQ(p.people_tracker()->tracks().size(), 3u)
+      << p.people_tracker()->leg_stats().detections << " detections, " << p.people_tracker()->cluster_stats().clusters
+      << " clusters";
+  ASSERT_EQ(snap.people.size(), 2u);
+  EXPECT_GT(p.stats().people_truncated, 0u);
+  for (const auto& e : snap.people) EXPECT_LT(e.p_map.norm(), 4.0) << "the farthest one (4.5 m) is dropped";
+}
+
+TEST(EstimationPipeline, NoTrackerWithoutTrackPeople) {
+  EstimationPipeline p(config());
+  EXPECT_EQ(p.people_tracker(), nullptr);
+  p.set_initial_pose({});
+  ASSERT_TRUE(p.on_scan(people_scan({{3.0, 0.0}}, from_seconds(1.0))));
+  WorldSnapshot snap = p.make_snapshot_prototype();
+  p.snapshot(snap);
+  EXPECT_TRUE(snap.people.empty());
+}
+
+TEST(EstimationConfig, PeopleTrackerKeysAreValidatedUnderTheirPath) {
+  EstimationConfig c;
+  c.people_tracker.phd.p_detect = 1.5;
+  c.tracked_person_radius = 0.0;
+  Validator v;
+  c.validate(v);
+  ASSERT_EQ(v.issues().size(), 2u);
+  EXPECT_EQ(v.issues()[0].key, "people_tracker.phd.p_detect");
+  EXPECT_EQ(v.issues()[1].key, "people_tracker.person_radius");
+  // The mount is the laser's.
+  c = EstimationConfig{};
+  c.X_base_laser = {0.3, -0.1, 0.5};
+  EXPECT_DOUBLE_EQ(c.tracker_config().laser_x, 0.3);
+  EXPECT_DOUBLE_EQ(c.tracker_config().laser_y, -0.1);
+  EXPECT_DOUBLE_EQ(c.tracker_config().laser_yaw, 0.5);
+}
+
+}  // namespace
+}  // namespace carenav::estimation

@@ -39,3 +39,4 @@ add_test(NAME integration.log.replay COMMAND carenav --replay ${_run}/run.mcap)
 set_tests_properties(integration.log.replay PROPERTIES
   FIXTURES_REQUIRED carenav_run_log LABELS integration TIMEOUT 300 PASS_REGULAR_EXPRESSION "replay: [0-9]+ commands, identical")
 carenav_test(test_moving_obstacles SOURCES test_moving_obstacles.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)
+carenav_test(test_people_tracking SOURCES test_people_tracking.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)

@@ -42,17 +42,21 @@ TEST(Allocation, HookCountsAllocations) {
   EXPECT_GT(seen, 0u);
 }
 
-void expect_no_allocation_after_start(rt::ControllerConfig cfg) {
+void expect_no_allocation_after_start(rt::ControllerConfig cfg, const std::filesystem::path& log = {},
+                                      rt::RunResult* result = nullptr) {
   cfg.duration_s = 40.0;
   rt::Controller controller(cfg);  // everything is allocated here
   CountingObserver obs;
   rt::RunOptions opts;
   opts.observer = &obs;
+  opts.log_file = log;
   const auto r = controller.run(opts);
+  if (result) *result = r;
   ASSERT_GT(r.planner_cycles, 300u);
   ASSERT_EQ(obs.per_stage_.count("estimation"), 1u);
   ASSERT_EQ(obs.per_stage_.count("planner"), 1u);
   for (const auto& [name, e] : obs.per_stage_) {
+    if (name == "log-writer") continue;  // not real-time (formats JSON, writes the file)
     EXPECT_GT(e.ticks, 0u) << name;
     EXPECT_EQ(e.allocations, 0u) << "stage '" << name << "' allocated " << e.allocations << " times in " << e.ticks
                                  << " ticks";
@@ -101,6 +105,31 @@ TEST(Allocation, NoHeapAllocationWithOraclePerceptionAndGdwaMo) {
   cfg.planner.variant = "gdwa-mo";
   cfg.stop_on_collision = false;  // the allocation check wants the whole 40 s
   expect_no_allocation_after_start(cfg);
+}
+
+// `pipeline` perception with the people tracker on every scan (legs, clusters
+// against the registered map, GM-PHD), its tracks in the snapshot, gdwa-mo's
+// constraint on them, and the tracker's telemetry (detections, clusters) for
+// the log: seven walkers of the ward.
+TEST(Allocation, NoHeapAllocationWithPeopleTrackerAndGdwaMo) {
+  rt::ControllerConfig cfg = rt::load_controller_config(std::string(CARENAV_SOURCE_DIR) + "/config/sim.yaml");
+  ASSERT_EQ(cfg.perception.mode, "pipeline");
+  cfg.planner.variant = "gdwa-mo";
+  cfg.stop_on_collision = false;  // the allocation check wants the whole 40 s
+  const auto log = std::filesystem::temp_directory_path() / ("carenav-alloc-trk-" + std::to_string(::getpid()) + ".mcap");
+  rt::RunResult r;
+  expect_no_allocation_after_start(cfg, log, &r);
+  std::filesystem::remove(log);
+  // The tracker did run and found people, and the log got its records.
+  ASSERT_TRUE(r.people_tracker.enabled);
+  EXPECT_GT(r.people_tracker.stats.scans_accepted, 1000u);
+  EXPECT_GT(r.people_tracker.max_tracks, 2u);
+  EXPECT_EQ(r.log.telemetry_drops, 0u);
+  for (const auto& c : r.log.channels) {
+    if (c.topic == "/people/detections" || c.topic == "/people/clusters") {
+      EXPECT_EQ(c.message_count, r.people_tracker.stats.scans_accepted) << c.topic;
+    }
+  }
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 // the rule, and is raised before anything starts.
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include "carenav/rt/config_loader.hpp"
 #include "carenav/rt/controller.hpp"
 #include "scenario_util.hpp"
@@ -129,11 +131,169 @@ TEST_F(ConfigErrors, UnknownPlannerVariantListsTheKnownOnes) {
   expect_contains(m, "planner.variant = pa: must be one of: gdwa, gdwa-mo");
 }
 
-TEST_F(ConfigErrors, GdwaMoNeedsOraclePerceptionUntilTheTrackerLands) {
-  const auto m = error_of(std::string(kValid) + "planner: {variant: gdwa-mo}\n");  // perception defaults to pipeline
-  expect_contains(m, "planner.variant = gdwa-mo: needs people's velocities; the people tracker is not implemented "
-                     "yet — use perception.mode: oracle (perception.mode is pipeline)");
+TEST_F(ConfigErrors, GdwaMoLoadsWithEitherPerception) {
+  // pipeline (the default) gives the people tracker's tracks, oracle the simulator's people.
+  EXPECT_EQ(error_of(std::string(kValid) + "planner: {variant: gdwa-mo}\n"), "");
   EXPECT_EQ(error_of(std::string(kValid) + "planner: {variant: gdwa-mo}\nperception: {mode: oracle}\n"), "");
+  const rt::ControllerConfig c = rt::load_controller_config(
+      testing::write_text(dir_.path() / "c.yaml", std::string(kValid) + "planner: {variant: gdwa-mo}\n"));
+  EXPECT_TRUE(c.estimation.track_people);
+  EXPECT_EQ(c.estimation.people_tracker.beams, c.world.laser.beams) << "the beam count comes from laser";
+  const rt::ControllerConfig o = rt::load_controller_config(
+      testing::write_text(dir_.path() / "o.yaml", std::string(kValid) + "perception: {mode: oracle}\n"));
+  EXPECT_FALSE(o.estimation.track_people) << "oracle perception: no tracker";
+}
+
+TEST_F(ConfigErrors, PeopleTrackerKeysLoad) {
+  // Every key of estimation.people_tracker, each away from its default.
+  const auto file = testing::write_text(
+      dir_.path() / "c.yaml",
+      std::string(kValid) +
+          "laser: {beams: 541, mount: {x: 0.1, y: 0.05, yaw_deg: 90}}\n"
+          "estimation:\n"
+          "  people_tracker:\n"
+          "    mode: phd_legs\n"
+          "    detection_range: 8.5\n"
+          "    p_detect_occluded: 0.2\n"
+          "    occlusion_margin: 0.3\n"
+          "    use_online_static_grid: false\n"
+          "    person_radius: 0.3\n"
+          "    legs: {jump_distance: 0.11, jump_ratio: 0.03, max_invalid_gap: 2, min_points: 3, max_range: 9.0,\n"
+          "           leg_width_min: 0.05, leg_width_max: 0.21, hidden_leg_width_min: 0.03, legs_gap_max: 0.45,\n"
+          "           legs_apart_span_max: 0.75, max_background_segments: 3, together_width_min: 0.22,\n"
+          "           together_width_max: 0.44, hidden_step_max: 0.35, hidden_span_max: 0.55, centre_offset: 0.05,\n"
+          "           sigma_along: 0.07, sigma_across: 0.09, max_detections: 100}\n"
+          "    clusters: {static_margin: 0.2, tolerance: 0.25, min_points: 4, max_points: 300, min_width: 0.06,\n"
+          "               max_width: 0.9, max_range: 12.0, centre_offset: 0.07, sigma: 0.11, max_clusters: 200}\n"
+          "    static_grid: {size: 16.0, resolution: 0.08, log_odds_hit: 0.4, log_odds_miss: 0.2, log_odds_max: 5.0,\n"
+          "                  log_odds_min: -1.5, decay_rate: 0.4, static_threshold: 3.5, neighbourhood: 2,\n"
+          "                  raytrace_range: 7.0, raytrace_beam_stride: 2}\n"
+          "    phd: {process_noise: 1.5, p_survival: 0.98, p_detect: 0.85, clutter_intensity: 0.03, birth_weight: 0.12,\n"
+          "          birth_velocity_sigma: 0.9, birth_gate: 9.0, update_gate: 13.0, gate_distance: 1.8,\n"
+          "          prune_threshold: 2.0e-4, merge_threshold: 3.5, extract_threshold: 0.55, keep_threshold: 0.1,\n"
+          "          min_variance: 2.0e-6, max_components: 200, max_measurements: 150, max_births: 50,\n"
+          "          max_pairs_per_component: 5}\n"
+          "    nn: {process_noise: 0.8, gate: 8.0, birth_velocity_sigma: 1.1, min_hits: 2, max_misses: 4,\n"
+          "         max_tracks: 100, max_detections: 90, min_variance: 3.0e-6}\n");
+  const rt::ControllerConfig c = rt::load_controller_config(file);
+  const auto& e = c.estimation;
+  const auto t = e.tracker_config();
+  EXPECT_EQ(t.mode, estimation::people::TrackerMode::kPhdLegs);
+  EXPECT_EQ(t.beams, 541) << "from laser.beams";
+  EXPECT_DOUBLE_EQ(t.laser_x, 0.1) << "from laser.mount";
+  EXPECT_DOUBLE_EQ(t.laser_y, 0.05);
+  EXPECT_NEAR(t.laser_yaw, std::numbers::pi / 2, 1e-12);
+  EXPECT_DOUBLE_EQ(t.detection_range, 8.5);
+  EXPECT_DOUBLE_EQ(t.p_detect_occluded, 0.2);
+  EXPECT_DOUBLE_EQ(t.occlusion_margin, 0.3);
+  EXPECT_FALSE(t.use_online_static_grid);
+  EXPECT_DOUBLE_EQ(e.tracked_person_radius, 0.3);
+  const auto& l = t.legs;
+  EXPECT_DOUBLE_EQ(l.jump_distance, 0.11);
+  EXPECT_DOUBLE_EQ(l.jump_ratio, 0.03);
+  EXPECT_EQ(l.max_invalid_gap, 2);
+  EXPECT_EQ(l.min_points, 3);
+  EXPECT_DOUBLE_EQ(l.max_range, 9.0);
+  EXPECT_DOUBLE_EQ(l.leg_width_min, 0.05);
+  EXPECT_DOUBLE_EQ(l.leg_width_max, 0.21);
+  EXPECT_DOUBLE_EQ(l.hidden_leg_width_min, 0.03);
+  EXPECT_DOUBLE_EQ(l.legs_gap_max, 0.45);
+  EXPECT_DOUBLE_EQ(l.legs_apart_span_max, 0.75);
+  EXPECT_EQ(l.max_background_segments, 3);
+  EXPECT_DOUBLE_EQ(l.together_width_min, 0.22);
+  EXPECT_DOUBLE_EQ(l.together_width_max, 0.44);
+  EXPECT_DOUBLE_EQ(l.hidden_step_max, 0.35);
+  EXPECT_DOUBLE_EQ(l.hidden_span_max, 0.55);
+  EXPECT_DOUBLE_EQ(l.centre_offset, 0.05);
+  EXPECT_DOUBLE_EQ(l.sigma_along, 0.07);
+  EXPECT_DOUBLE_EQ(l.sigma_across, 0.09);
+  EXPECT_EQ(l.max_detections, 100);
+  const auto& k = t.clusters;
+  EXPECT_DOUBLE_EQ(k.static_margin, 0.2);
+  EXPECT_DOUBLE_EQ(k.tolerance, 0.25);
+  EXPECT_EQ(k.min_points, 4);
+  EXPECT_EQ(k.max_points, 300);
+  EXPECT_DOUBLE_EQ(k.min_width, 0.06);
+  EXPECT_DOUBLE_EQ(k.max_width, 0.9);
+  EXPECT_DOUBLE_EQ(k.max_range, 12.0);
+  EXPECT_DOUBLE_EQ(k.centre_offset, 0.07);
+  EXPECT_DOUBLE_EQ(k.sigma, 0.11);
+  EXPECT_EQ(k.max_clusters, 200);
+  const auto& g = t.static_grid;
+  EXPECT_DOUBLE_EQ(g.size, 16.0);
+  EXPECT_DOUBLE_EQ(g.resolution, 0.08);
+  EXPECT_DOUBLE_EQ(g.log_odds_hit, 0.4);
+  EXPECT_DOUBLE_EQ(g.log_odds_miss, 0.2);
+  EXPECT_DOUBLE_EQ(g.log_odds_max, 5.0);
+  EXPECT_DOUBLE_EQ(g.log_odds_min, -1.5);
+  EXPECT_DOUBLE_EQ(g.decay_rate, 0.4);
+  EXPECT_DOUBLE_EQ(g.static_threshold, 3.5);
+  EXPECT_EQ(g.neighbourhood, 2);
+  EXPECT_DOUBLE_EQ(g.raytrace_range, 7.0);
+  EXPECT_EQ(g.raytrace_beam_stride, 2);
+  const auto& p = t.phd;
+  EXPECT_DOUBLE_EQ(p.process_noise, 1.5);
+  EXPECT_DOUBLE_EQ(p.p_survival, 0.98);
+  EXPECT_DOUBLE_EQ(p.p_detect, 0.85);
+  EXPECT_DOUBLE_EQ(p.clutter_intensity, 0.03);
+  EXPECT_DOUBLE_EQ(p.birth_weight, 0.12);
+  EXPECT_DOUBLE_EQ(p.birth_velocity_sigma, 0.9);
+  EXPECT_DOUBLE_EQ(p.birth_gate, 9.0);
+  EXPECT_DOUBLE_EQ(p.update_gate, 13.0);
+  EXPECT_DOUBLE_EQ(p.gate_distance, 1.8);
+  EXPECT_DOUBLE_EQ(p.prune_threshold, 2.0e-4);
+  EXPECT_DOUBLE_EQ(p.merge_threshold, 3.5);
+  EXPECT_DOUBLE_EQ(p.extract_threshold, 0.55);
+  EXPECT_DOUBLE_EQ(p.keep_threshold, 0.1);
+  EXPECT_DOUBLE_EQ(p.min_variance, 2.0e-6);
+  EXPECT_EQ(p.max_components, 200);
+  EXPECT_EQ(p.max_measurements, 150);
+  EXPECT_EQ(p.max_births, 50);
+  EXPECT_EQ(p.max_pairs_per_component, 5);
+  const auto& n = t.nn;
+  EXPECT_DOUBLE_EQ(n.process_noise, 0.8);
+  EXPECT_DOUBLE_EQ(n.gate, 8.0);
+  EXPECT_DOUBLE_EQ(n.birth_velocity_sigma, 1.1);
+  EXPECT_EQ(n.min_hits, 2);
+  EXPECT_EQ(n.max_misses, 4);
+  EXPECT_EQ(n.max_tracks, 100);
+  EXPECT_EQ(n.max_detections, 90);
+  EXPECT_DOUBLE_EQ(n.min_variance, 3.0e-6);
+  // And the controller builds its tracker from it.
+  EXPECT_NO_THROW(rt::Controller{c});
+}
+
+TEST_F(ConfigErrors, PeopleTrackerKeyErrors) {
+  const std::string est = std::string(kValid) + "estimation:\n  people_tracker:\n";
+  expect_contains(error_of(est + "    mode: kalman\n"),
+                  "c.yaml:6: estimation.people_tracker.mode = kalman: must be phd_legs_clusters, phd_legs or nn_kalman");
+  expect_contains(error_of(est + "    phd: {p_detetc: 0.9}\n"),
+                  "c.yaml:6: estimation.people_tracker.phd.p_detetc = p_detetc: unknown key");
+  // The beam count and the mount are the laser's: not keys here.
+  expect_contains(error_of(est + "    beams: 721\n"), "estimation.people_tracker.beams = beams: unknown key");
+  expect_contains(error_of(est + "    laser_x: 0.2\n"), "estimation.people_tracker.laser_x = laser_x: unknown key");
+  expect_contains(error_of(est + "    legs: {min_points: many}\n"),
+                  "estimation.people_tracker.legs.min_points = many: must be an integer");
+  // Range rules, every violation listed.
+  const auto m = error_of(est +
+                          "    detection_range: 0\n"
+                          "    person_radius: -0.2\n"
+                          "    legs: {leg_width_min: 0.3, leg_width_max: 0.2}\n"
+                          "    clusters: {max_clusters: 0}\n"
+                          "    static_grid: {neighbourhood: 5}\n"
+                          "    phd: {p_detect: 1.5, keep_threshold: 0.9}\n"
+                          "    nn: {max_tracks: 0}\n");
+  expect_contains(m, "estimation.people_tracker.detection_range = 0: must be > 0");
+  expect_contains(m, "estimation.people_tracker.person_radius = -0.2: must be in (0, 2] m");
+  expect_contains(m, "estimation.people_tracker.legs.leg_width_max = 0.2");
+  expect_contains(m, "estimation.people_tracker.clusters.max_clusters = 0: must be in [1, 65536]");
+  expect_contains(m, "estimation.people_tracker.static_grid.neighbourhood = 5: must be in [0, 3]");
+  expect_contains(m, "estimation.people_tracker.phd.p_detect = 1.5: must be in [0, 1]");
+  expect_contains(m, "estimation.people_tracker.phd.keep_threshold = 0.9");
+  expect_contains(m, "estimation.people_tracker.nn.max_tracks = 0: must be in [1, 4096]");
+  // Checked in oracle perception too, where the tracker does not run.
+  expect_contains(error_of(est + "    phd: {p_detect: 2}\nperception: {mode: oracle}\n"),
+                  "estimation.people_tracker.phd.p_detect = 2: must be in [0, 1]");
 }
 
 TEST_F(ConfigErrors, MovingObstaclesKeysAreValidated) {

@@ -30,6 +30,26 @@ TEST(Determinism, SameSeedGivesIdenticalCommandStream) {
   }
 }
 
+// gdwa-mo on the people tracker's tracks (`pipeline` perception): the tracker is
+// in the command path now, and deterministic too.
+TEST(Determinism, PeopleTrackerWithGdwaMoIsDeterministic) {
+  auto run = [](std::uint64_t seed) {
+    rt::ControllerConfig cfg = rt::load_controller_config(std::string(CARENAV_SOURCE_DIR) + "/config/sim.yaml");
+    cfg.seed = seed;
+    cfg.duration_s = 20.0;
+    cfg.planner.variant = "gdwa-mo";
+    rt::Controller c(cfg);
+    return c.run({});
+  };
+  const auto a = run(3);
+  const auto b = run(3);
+  ASSERT_TRUE(a.people_tracker.enabled);
+  EXPECT_GT(a.people_tracker.max_tracks, 0u);
+  EXPECT_EQ(a.command_hash, b.command_hash) << rt::hex64(a.command_hash) << " vs " << rt::hex64(b.command_hash);
+  EXPECT_EQ(a.people_tracker.phd.births, b.people_tracker.phd.births);
+  EXPECT_EQ(a.people_tracker.legs.detections, b.people_tracker.legs.detections);
+}
+
 TEST(Determinism, DifferentSeedGivesDifferentCommandStream) {
   const auto a = run_sim(7, 20.0);
   const auto b = run_sim(8, 20.0);

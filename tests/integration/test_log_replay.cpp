@@ -324,3 +324,65 @@ TEST(LogReplayOracle, PeopleObservationsAreRecordedAndReplayed) {
 
 }  // namespace
 }  // namespace carenav
+
+namespace carenav {
+namespace {
+
+// `pipeline` perception with gdwa-mo: the people tracker runs again in replay on
+// the recorded scans and poses (with the same registered map), so the commands
+// that depend on its tracks replay identically; its detections and clusters are
+// logged once per tracked scan.
+TEST(LogReplayPipeline, PeopleTrackerRunsIdenticallyInReplay) {
+  testing::TempDir dir("log-replay-tracker");
+  std::string yaml = slurp(kSimYaml);
+  const auto map_at = yaml.find("map: maps/ward.yaml");
+  ASSERT_NE(map_at, std::string::npos);
+  yaml.replace(map_at, std::string("map: maps/ward.yaml").size(),
+               "map: " + (std::filesystem::path(kSimYaml).parent_path() / "maps/ward.yaml").string());
+  const auto at = yaml.find("  variant: gdwa ");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, std::string("  variant: gdwa ").size(), "  variant: gdwa-mo ");
+  const auto cfg_file = dir.path() / "tracker.yaml";
+  save(cfg_file, yaml);
+  rt::ControllerConfig cfg = rt::load_controller_config(cfg_file);
+  ASSERT_EQ(cfg.perception.mode, "pipeline");
+  cfg.duration_s = 8.0;
+  const auto log = dir.path() / "tracker.mcap";
+  rt::Controller controller(cfg);
+  rt::RunOptions opts;
+  opts.log_file = log;
+  const auto run = controller.run(opts);
+  ASSERT_GT(run.planner_cycles, 50u);
+  ASSERT_GT(run.people_tracker.max_tracks, 0u);
+  std::uint64_t detections = 0, clusters = 0, estimates = 0;
+  for (const auto& c : run.log.channels) {
+    if (c.topic == "/people/detections") detections = c.message_count;
+    if (c.topic == "/people/clusters") clusters = c.message_count;
+    if (c.topic == "/people/estimate") estimates = c.message_count;
+  }
+  EXPECT_EQ(detections, run.people_tracker.stats.scans_accepted);
+  EXPECT_EQ(clusters, run.people_tracker.stats.scans_accepted);
+  EXPECT_EQ(estimates, run.planner_cycles);
+  // A track on /people/estimate carries its ellipse and its label.
+  hal::McapReader reader;
+  bool labelled = false, cluster_ellipse = false;
+  reader.read(log, [&](const hal::McapMessageView& m) {
+    const std::string text(reinterpret_cast<const char*>(m.data.data()), m.data.size());
+    if (m.channel->topic == "/people/estimate" && text.find("\"texts\":[{") != std::string::npos) labelled = true;
+    if (m.channel->topic == "/people/clusters" && text.find("\"cylinders\":[{") != std::string::npos) {
+      cluster_ellipse = true;
+    }
+  });
+  EXPECT_TRUE(reader.report().ok()) << reader.report().describe(log);
+  EXPECT_TRUE(labelled);
+  EXPECT_TRUE(cluster_ellipse);
+  rt::ReplayOptions o;
+  o.log = log;
+  const auto r = rt::replay_log(o);
+  EXPECT_FALSE(r.damaged) << r.damage;
+  EXPECT_TRUE(r.identical) << r.text(log);
+  EXPECT_EQ(r.replayed_commands, r.recorded_commands);
+}
+
+}  // namespace
+}  // namespace carenav

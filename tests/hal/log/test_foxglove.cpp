@@ -147,6 +147,37 @@ TEST(FoxgloveMessages, PeopleScene) {
   expect_valid(Schema::kSceneUpdate, people_scene(10, "map", {}));
 }
 
+TEST(FoxgloveMessages, GaussiansScene) {
+  std::vector<GaussianMarker> m(2);
+  m[0] = {1.0, 2.0, 0.0, 0.0, 0.04};  // sigma 0.2 along y only
+  m[1] = {-1.0, 0.5, 0.01, 0.0, 0.01};
+  const std::string s = gaussians_scene(10, "map", "clusters", m);
+  expect_valid(Schema::kSceneUpdate, s);
+  const json j = json::parse(s);
+  EXPECT_EQ(j["deletions"][0]["type"], 1);
+  ASSERT_EQ(j["entities"].size(), 1u);
+  const json& e = j["entities"][0];
+  EXPECT_EQ(e["id"], "clusters");
+  ASSERT_EQ(e["spheres"].size(), 2u);
+  EXPECT_EQ(e["spheres"][0]["pose"]["position"]["y"], 2.0);
+  ASSERT_EQ(e["cylinders"].size(), 2u);
+  const json& ellipse = e["cylinders"][0];
+  EXPECT_NEAR(ellipse["size"]["x"].get<double>(), 2 * 2 * 0.2, 1e-9) << "major axis first";
+  EXPECT_NEAR(ellipse["size"]["y"].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(std::abs(ellipse["pose"]["orientation"]["z"].get<double>()), std::sin(M_PI / 4), 1e-9) << "along y";
+  MarkerStyle points_only;
+  points_only.ellipses = false;
+  const json p = json::parse(gaussians_scene(10, "map", "legs", m, points_only));
+  EXPECT_TRUE(p["entities"][0]["cylinders"].empty());
+  // Nothing detected: the update still clears the previous markers.
+  const std::string empty = gaussians_scene(10, "map", "legs", {});
+  expect_valid(Schema::kSceneUpdate, empty);
+  EXPECT_TRUE(json::parse(empty)["entities"][0]["spheres"].empty());
+  // A broken covariance draws a point-sized ellipse, never NaN (JSON has none).
+  m[0].cxx = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(gaussians_scene(10, "map", "x", m).find("null"), std::string::npos);
+}
+
 TEST(FoxgloveMessages, Paths) {
   std::vector<ScenePath> paths(2);
   paths[0].id = "global_path";
