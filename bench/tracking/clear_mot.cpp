@@ -70,6 +70,7 @@ ClearMotCounts ClearMot::add_frame(std::span<const LabelledPoint> truth, std::sp
   // 3–4. Counts.
   ClearMotCounts f;
   f.objects = ng;
+  last_.clear();
   for (std::size_t j = 0; j < ng; ++j)
     if (!truth_taken[j]) ++f.misses;
   for (std::size_t i = 0; i < nt; ++i) {
@@ -80,14 +81,15 @@ ClearMotCounts ClearMot::add_frame(std::span<const LabelledPoint> truth, std::sp
     const auto j = static_cast<std::size_t>(track_match[i]);
     ++f.matches;
     f.distance_sum += dist(i, j);
+    bool id_switch = false;
     const auto it = previous_.find(tracks[i].id);
     if (it != previous_.end()) {
-      if (it->second == truth[j].id) ++f.correct; else ++f.id_switches;
+      id_switch = it->second != truth[j].id;
     } else {
-      bool truth_was_matched = false;
-      for (const auto& kv : previous_) truth_was_matched = truth_was_matched || kv.second == truth[j].id;
-      if (truth_was_matched) ++f.id_switches; else ++f.correct;
+      for (const auto& kv : previous_) id_switch = id_switch || kv.second == truth[j].id;
     }
+    if (id_switch) ++f.id_switches; else ++f.correct;
+    last_.push_back({tracks[i].id, truth[j].id, dist(i, j), id_switch});
   }
   // 5. Previous-match table.
   for (auto it = previous_.begin(); it != previous_.end();) {

@@ -1,5 +1,6 @@
 // carenav-eval: the evaluations of bench/ (DESIGN §2). Subcommands: `scenarios`
-// (navigation suite, issue 4); `tracking` and `motion` join the table later.
+// (navigation suite, issue 4), `tracking` (people trackers on recorded scans,
+// issue 5); `motion` joins the table later.
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include "carenav/core/validation.hpp"
 #include "carenav/eval/cli.hpp"
 #include "carenav/eval/suite.hpp"
+#include "carenav/eval/tracking_cli.hpp"
 
 namespace {
 
@@ -128,6 +130,54 @@ int run_scenarios(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+// --- tracking (issue 5) ---
+int run_tracking(const std::vector<std::string>& args) {
+  const char* env = std::getenv("CARENAV_DATA_DIR");
+  const fs::path data = env != nullptr && *env != '\0' ? fs::path(env) : fs::path(CARENAV_SHARED_DATA_DIR);
+  std::string error;
+  const auto cmd = parse_tracking_args(args, data / "laser" / "general_tracking_moving_1",
+                                       fs::path(CARENAV_SOURCE_DIR) / "config" / "tracking", error);
+  if (!cmd) {
+    std::cerr << "carenav-eval tracking: " << error << "\n\n" << tracking_usage();
+    return kExitUsage;
+  }
+  if (cmd->help) {
+    std::cout << tracking_usage();
+    return kExitOk;
+  }
+  std::vector<DatasetRun> runs;
+  try {
+    for (const auto& dir : cmd->data) {
+      if (!fs::is_directory(dir)) {
+        std::cerr << "carenav-eval tracking: skipped " << dir.string() << ": no such data set folder\n";
+        continue;
+      }
+      const TrackingDataset d = load_tracking_dataset(dir);
+      const TrackingConfigSet cfg = read_tracking_config(tracking_config_for(d.name, cmd->config, cmd->config_dir));
+      if (!cmd->quiet) std::cerr << "carenav-eval tracking: " << d.name << " (" << d.size() << " scans)\n";
+      runs.push_back(evaluate_tracking(d, cfg, cmd->options));
+    }
+  } catch (const carenav::ConfigError& e) {
+    std::cerr << "carenav-eval tracking: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "carenav-eval tracking: failure: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  if (runs.empty()) {
+    std::cerr << "carenav-eval tracking: no data set to evaluate; nothing written\n";
+    return kExitOk;
+  }
+  if (!write_tracking_outputs(runs, cmd->options, cmd->out, error)) {
+    std::cerr << "carenav-eval tracking: " << error << "\n";
+    return kExitFailure;
+  }
+  if (!cmd->quiet) std::cout << tracking_markdown(runs, cmd->options);
+  std::cerr << "carenav-eval tracking: results in " << cmd->out.string() << "\n";
+  return kExitOk;
+}
+// --- end tracking ---
+
 struct Subcommand {
   std::string_view name;
   std::string_view summary;
@@ -135,6 +185,7 @@ struct Subcommand {
 };
 constexpr Subcommand kSubcommands[] = {
     {"scenarios", "navigation quality over randomised scenarios, planners side by side", run_scenarios},
+    {"tracking", "laser people trackers on annotated recordings: CLEAR-MOT, OSPA, speed", run_tracking},
 };
 
 std::string usage() {

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <map>
 #include <span>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -42,6 +43,14 @@ struct ClearMotCounts {
   double motp() const;
 };
 
+/// One match of the last scored frame (for per-person figures).
+struct ClearMotMatch {
+  std::int64_t track_id = 0;
+  std::int64_t truth_id = 0;
+  double distance = 0.0;  ///< m
+  bool id_switch = false;
+};
+
 class ClearMot {
  public:
   explicit ClearMot(double threshold = 0.75) : threshold_(threshold) {}
@@ -51,6 +60,8 @@ class ClearMot {
   ClearMotCounts add_frame(std::span<const LabelledPoint> truth, std::span<const LabelledPoint> tracks);
 
   const ClearMotCounts& totals() const { return totals_; }
+  /// The matches of the last add_frame(), in track order.
+  const std::vector<ClearMotMatch>& last_matches() const { return last_; }
   /// Forgets the previous matches (a new recording); the totals stay.
   void new_sequence() { previous_.clear(); }
 
@@ -58,6 +69,7 @@ class ClearMot {
   double threshold_;
   std::map<std::int64_t, std::int64_t> previous_;  ///< track id → truth id
   ClearMotCounts totals_;
+  std::vector<ClearMotMatch> last_;
 };
 
 }  // namespace carenav::tracking_metrics

@@ -1,0 +1,90 @@
+#include "carenav/eval/tracking_cli.hpp"
+
+namespace carenav::eval {
+
+std::string tracking_usage() {
+  return "usage: carenav-eval tracking [options]\n"
+         "Runs the laser people trackers on recorded data set folders (README: tracking evaluation) and\n"
+         "writes tracking.json, tracking.md and PNG plots.\n"
+         "  --data DIR...       data set folders (default: <data>/laser/general_tracking_moving_1); a missing\n"
+         "                      folder is skipped with a message\n"
+         "  --tracker NAME...   phd_legs_clusters, phd_legs, nn_kalman (default: all three)\n"
+         "  --config FILE       tracker YAML for every data set (default: config/tracking/<data set>.yaml\n"
+         "                      when it exists, else the built-in defaults)\n"
+         "  --out DIR           output folder (default out/tracking)\n"
+         "  --quiet             no table on stdout\n"
+         "  --help              this text\n"
+         "Exit status: 0 evaluated (or every data set skipped), 2 usage, data set or configuration error,\n"
+         "1 other failure.\n";
+}
+
+std::optional<TrackingCommand> parse_tracking_args(const std::vector<std::string>& args,
+                                                   const std::filesystem::path& default_data,
+                                                   const std::filesystem::path& config_dir, std::string& error) {
+  TrackingCommand c;
+  c.config_dir = config_dir;
+  bool trackers_given = false;
+  auto more = [&](std::size_t i) { return i + 1 < args.size() && args[i + 1].rfind("--", 0) != 0; };
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--help" || a == "-h") {
+      c.help = true;
+    } else if (a == "--quiet") {
+      c.quiet = true;
+    } else if (a == "--data") {
+      if (!more(i)) {
+        error = "--data: needs a folder";
+        return std::nullopt;
+      }
+      while (more(i)) c.data.emplace_back(args[++i]);
+    } else if (a == "--tracker") {
+      if (!more(i)) {
+        error = "--tracker: needs a name";
+        return std::nullopt;
+      }
+      if (!trackers_given) c.options.trackers.clear();
+      trackers_given = true;
+      while (more(i)) {
+        const std::string& n = args[++i];
+        std::size_t at = 0;
+        while (at <= n.size()) {
+          const std::size_t comma = std::min(n.find(',', at), n.size());
+          TrackerMode m{};
+          const std::string name = n.substr(at, comma - at);
+          if (!estimation::people::parse_tracker_mode(name, m)) {
+            error = "--tracker " + name + ": must be phd_legs_clusters, phd_legs or nn_kalman";
+            return std::nullopt;
+          }
+          c.options.trackers.push_back(m);
+          at = comma + 1;
+        }
+      }
+    } else if (a == "--config") {
+      if (!more(i)) {
+        error = "--config: needs a file";
+        return std::nullopt;
+      }
+      c.config = args[++i];
+    } else if (a == "--out") {
+      if (!more(i)) {
+        error = "--out: needs a folder";
+        return std::nullopt;
+      }
+      c.out = args[++i];
+    } else {
+      error = a + ": unknown option";
+      return std::nullopt;
+    }
+  }
+  if (c.data.empty()) c.data.push_back(default_data);
+  return c;
+}
+
+std::filesystem::path tracking_config_for(const std::string& name, const std::filesystem::path& explicit_config,
+                                          const std::filesystem::path& config_dir) {
+  if (!explicit_config.empty()) return explicit_config;
+  const auto p = config_dir / (name + ".yaml");
+  return std::filesystem::is_regular_file(p) ? p : std::filesystem::path{};
+}
+
+}  // namespace carenav::eval

@@ -1,0 +1,195 @@
+// The tracking evaluation's scoring (bench/eval tracking_eval.hpp) on hand-made
+// frames: what it adds to ClearMot/ospa (tests/tracking): annotated scans with
+// nobody, one-person recall and MOTP, moving false positives, OSPA by people count
+// and range ring; and the whole evaluator on a generated recording with a moving
+// robot, where a frame mistake would show as misses.
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "carenav/eval/tracking_eval.hpp"
+
+namespace carenav::eval {
+namespace {
+
+using tracking_metrics::LabelledPoint;
+Eigen::Vector2d V(double x, double y) { return {x, y}; }
+
+TEST(TrackingScorer, AnnotatedScanWithNobodyScoresTracksAsFalsePositives) {
+  TrackingScorer s{TrackingEvalOptions{}};
+  const std::vector<LabelledPoint> tracks{{1, V(2, 0)}, {2, V(4, 1)}};
+  const std::vector<double> speed{0.0, 1.2};
+  const TrackingFrame f = s.add({}, tracks, speed);
+  EXPECT_EQ(f.mot.false_positives, 2u);
+  EXPECT_EQ(f.fp_moving, 1u);  // only the walking one
+  EXPECT_DOUBLE_EQ(f.ospa[0].ospa, 1.0);  // all cardinality, c = 1 m
+  EXPECT_DOUBLE_EQ(f.ospa[0].cardinality, 1.0);
+  EXPECT_DOUBLE_EQ(f.ospa[1].ospa, 0.75);
+  TrackerRun run;
+  s.finish(run);
+  EXPECT_EQ(run.totals.objects, 0u);
+  EXPECT_TRUE(std::isnan(run.totals.mota()));
+  ASSERT_EQ(run.ospa_by_people.size(), 1u);
+  EXPECT_EQ(run.ospa_by_people[0][0].frames, 1u);
+}
+
+TEST(TrackingScorer, OnePersonRecallAndMotp) {
+  TrackingScorer s{TrackingEvalOptions{}};
+  const std::vector<LabelledPoint> person{{42, V(3, 0)}};
+  // Matched at 0.1 m, matched at 0.3 m, missed (0.8 m > gate), missed (no track).
+  s.add(person, std::vector<LabelledPoint>{{5, V(3.1, 0)}}, std::vector<double>{0.0});
+  s.add(person, std::vector<LabelledPoint>{{5, V(3.0, 0.3)}}, std::vector<double>{0.0});
+  const TrackingFrame miss = s.add(person, std::vector<LabelledPoint>{{5, V(3.8, 0)}}, std::vector<double>{0.0});
+  EXPECT_EQ(miss.mot.misses, 1u);
+  EXPECT_EQ(miss.mot.false_positives, 1u);
+  s.add(person, {}, {});
+  TrackerRun run;
+  s.finish(run);
+  ASSERT_EQ(run.people.size(), 1u);
+  EXPECT_EQ(run.people[0].id, 42);
+  EXPECT_EQ(run.people[0].annotated, 4u);
+  EXPECT_EQ(run.people[0].matched, 2u);
+  EXPECT_DOUBLE_EQ(run.people[0].recall(), 0.5);
+  EXPECT_NEAR(run.people[0].motp(), 0.2, 1e-12);
+  EXPECT_NEAR(run.totals.motp(), 0.2, 1e-12);
+}
+
+TEST(TrackingScorer, IdSwitchIsFlaggedOnTheMatchAndPerPersonCountsFollowTheMatches) {
+  TrackingScorer s{TrackingEvalOptions{}};
+  const std::vector<LabelledPoint> two{{1, V(1, 0)}, {2, V(1, 2)}};
+  s.add(two, std::vector<LabelledPoint>{{10, V(1, 0.1)}, {11, V(1, 2.1)}}, std::vector<double>{0, 0});
+  // Track 10 dies, track 12 takes person 1 over: one switch; person 2 unmatched.
+  const TrackingFrame f = s.add(two, std::vector<LabelledPoint>{{12, V(1, -0.1)}}, std::vector<double>{0});
+  EXPECT_EQ(f.mot.id_switches, 1u);
+  EXPECT_EQ(f.mot.misses, 1u);
+  TrackerRun run;
+  s.finish(run);
+  ASSERT_EQ(run.people.size(), 2u);
+  EXPECT_EQ(run.people[0].matched, 2u);
+  EXPECT_EQ(run.people[1].matched, 1u);
+  EXPECT_EQ(run.totals.id_switches, 1u);
+  EXPECT_NEAR(run.totals.mota(), 1.0 - 2.0 / 4.0, 1e-12);
+}
+
+TEST(TrackingScorer, OspaByPeopleAndByRange) {
+  TrackingScorer s{TrackingEvalOptions{}};
+  // Near person tracked exactly, far person (12 m) missed: near ring 0, far ring c.
+  s.add(std::vector<LabelledPoint>{{1, V(1, 0)}, {2, V(12, 0)}}, std::vector<LabelledPoint>{{7, V(1, 0)}},
+        std::vector<double>{0});
+  // One person at 4 m, track 0.5 m off: ring 3–6 m gets 0.5.
+  s.add(std::vector<LabelledPoint>{{1, V(4, 0)}}, std::vector<LabelledPoint>{{7, V(4.5, 0)}}, std::vector<double>{0});
+  TrackerRun run;
+  s.finish(run);
+  ASSERT_EQ(run.ospa_by_people.size(), 3u);
+  EXPECT_EQ(run.ospa_by_people[0][0].frames, 0u);
+  EXPECT_NEAR(run.ospa_by_people[1][0].ospa, 0.5, 1e-12);
+  EXPECT_NEAR(run.ospa_by_people[2][0].ospa, 0.5, 1e-12);  // (0 + 1) / 2
+  EXPECT_NEAR(run.ospa_by_people[2][0].cardinality, 0.5, 1e-12);
+  ASSERT_EQ(run.ospa_by_range.size(), 4u);
+  EXPECT_EQ(run.ospa_by_range[0][0].frames, 1u);
+  EXPECT_NEAR(run.ospa_by_range[0][0].ospa, 0.0, 1e-12);
+  EXPECT_EQ(run.ospa_by_range[1][0].frames, 1u);
+  EXPECT_NEAR(run.ospa_by_range[1][0].ospa, 0.5, 1e-12);
+  EXPECT_EQ(run.ospa_by_range[2][0].frames, 0u);
+  EXPECT_TRUE(std::isnan(run.ospa_by_range[2][0].ospa));
+  EXPECT_NEAR(run.ospa_by_range[3][0].ospa, 1.0, 1e-12);
+  EXPECT_NEAR(run.ospa[0].ospa, 0.5, 1e-12);
+}
+
+/// A recording generated here: the robot drives and turns, the laser is mounted
+/// off-centre and rotated, one person walks in the odometry frame with two legs;
+/// a wall closes the scene. Annotations in the laser frame, as the format says.
+class GeneratedRecording : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / "carenav_trk_generated";
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    const int beams = 541, scans = 120;
+    const double amin = -std::numbers::pi * 0.75, inc = 1.5 * std::numbers::pi / (beams - 1), dt = 0.1;
+    const Pose2 mount{0.4, -0.2, 0.5};
+    std::ofstream g(dir_ / "scan_geometry.txt");
+    g << "frame_id: laser\nnum_ranges: " << beams << "\nangle_min: " << amin << "\nangle_increment: " << inc
+      << "\nrange_min: 0.05\nrange_max: 20\nscan_time: 0.1\n";
+    std::ofstream f(dir_ / "frames.txt");
+    f << "parent child x y z qx qy qz qw roll pitch yaw\nbase_link laser 0.4 -0.2 0 0 0 0 1 0 0 0.5\n";
+    std::ofstream o(dir_ / "odom.csv");
+    o << "t_s,stamp_s,x,y,yaw,vx,wz\n";
+    auto base = [](double t) { return Pose2{10.0 + 0.4 * t, 5.0 + 0.1 * t * t, 0.3 + 0.15 * t}; };
+    for (int k = -2; k <= scans * 10 + 2; ++k) {
+      const double t = 0.01 * k;
+      const Pose2 X = base(t);
+      o << 100.0 + t << "," << 100.0 + t << "," << X.x << "," << X.y << "," << X.yaw << ",0,0\n";
+    }
+    std::ofstream s(dir_ / "scans.csv");
+    s << "t_s,stamp_s";
+    for (int b = 0; b < beams; ++b) s << ",r" << b;
+    s << "\n";
+    std::ofstream p(dir_ / "people_gt.csv");
+    p << "t_s,id,x,y,frame,scan_index\n";
+    std::ofstream a(dir_ / "annotated_scans.csv");
+    a << "scan_index\n";
+    for (int i = 0; i < scans; ++i) {
+      const double t = dt * i;
+      const Pose2 X_odom_laser = base(t).compose(mount);
+      // Person walking at 0.8 m/s, legs ±0.12 m apart across the walking direction, swinging.
+      const Eigen::Vector2d c(13.0 + 0.8 * t * 0.6, 8.0 - 0.8 * t * 0.8);
+      const Eigen::Vector2d along(0.6, -0.8), across(0.8, 0.6);
+      const double swing = 0.15 * std::sin(2.0 * std::numbers::pi * 0.9 * t);
+      const Eigen::Vector2d legs[2] = {c + 0.12 * across + swing * along, c - 0.12 * across - swing * along};
+      s << 100.0 + t + 0.05 << "," << 100.0 + t;
+      for (int b = 0; b < beams; ++b) {
+        const double ang = X_odom_laser.yaw + amin + inc * b;
+        const Eigen::Vector2d o0(X_odom_laser.x, X_odom_laser.y), d(std::cos(ang), std::sin(ang));
+        double r = 15.0;  // a circular wall around the scene, 15 m from the laser
+        for (const auto& l : legs) {
+          const Eigen::Vector2d q = l - o0;
+          const double tc = q.dot(d), h2 = q.squaredNorm() - tc * tc, rr = 0.06 * 0.06;
+          if (tc > 0 && h2 < rr) r = std::min(r, tc - std::sqrt(rr - h2));
+        }
+        s << "," << std::round(r * 1000.0) / 1000.0;
+      }
+      s << "\n";
+      a << i << "\n";
+      if (i >= 10) {  // the first second: listed as annotated with nobody clicked, so its tracks are FPs
+        const Eigen::Vector2d pl = X_odom_laser.inverse_transform(c);
+        p << 100.0 + t + 0.05 << ",1," << pl.x() << "," << pl.y() << ",laser," << i << "\n";
+      }
+    }
+  }
+  void TearDown() override { if (!std::getenv("CARENAV_KEEP_TEST_DATA")) std::filesystem::remove_all(dir_); }
+  std::filesystem::path dir_;
+};
+
+TEST_F(GeneratedRecording, TrackersFollowThePersonThroughTheFrames) {
+  const TrackingDataset d = load_tracking_dataset(dir_);
+  ASSERT_TRUE(d.has_odom());
+  ASSERT_EQ(d.annotated_scans.size(), 120u);
+  const DatasetRun r = evaluate_tracking(d, read_tracking_config({}), TrackingEvalOptions{});
+  EXPECT_EQ(r.frame, "odom");
+  ASSERT_EQ(r.trackers.size(), 3u);
+  for (const TrackerRun& t : r.trackers) {
+    SCOPED_TRACE(estimation::people::to_string(t.mode));
+    EXPECT_EQ(t.scans, 120u);
+    EXPECT_EQ(t.frames.size(), 120u);
+    EXPECT_EQ(t.totals.objects, 110u);
+    ASSERT_EQ(t.people.size(), 1u);
+    // A frame mistake (mount, odometry, annotation frame) leaves nothing inside the
+    // 0.75 m gate; every tracker must follow the person for a good part of the run.
+    EXPECT_GT(t.people[0].recall(), 0.3);
+    EXPECT_LT(t.totals.motp(), 0.3);
+    EXPECT_LE(t.totals.id_switches, 2u);
+    if (t.mode == TrackerMode::kPhdLegs) {  // leg detections centre on the person
+      EXPECT_GT(t.people[0].recall(), 0.8);
+      EXPECT_LT(t.totals.motp(), 0.1);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace carenav::eval
