@@ -168,10 +168,13 @@ std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const 
     return tracks();
   }
 
-  // Births: leg detections, except those on mapped structure (chair and table legs).
+  // Births: leg detections, except those on static structure (chair and table legs):
+  // the map's, or without a map the online grid's (as of the previous scans).
+  const bool grid_births = config_.use_online_static_grid && !map_.has_map() && config_.births_off_static_grid;
   std::size_t nb = 0;
   for (const LegDetection& d : legs) {
     if (map_.has_map() && map_.distance(d.m.z) < config_.clusters.static_margin) continue;
+    if (grid_births && grid_.is_static(d.m.z.x(), d.m.z.y())) continue;
     births_[nb++] = d.m;
   }
   std::size_t nz = 0;
