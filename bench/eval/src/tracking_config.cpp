@@ -21,7 +21,7 @@ std::map<std::string, Slot> slots(PeopleTrackerConfig& c) {
   s["p_detect_occluded"] = &c.p_detect_occluded;
   s["occlusion_margin"] = &c.occlusion_margin;
   s["use_online_static_grid"] = &c.use_online_static_grid;
-  s["births_off_static_grid"] = &c.births_off_static_grid;
+  s["legs_off_static_grid"] = &c.legs_off_static_grid;
   auto& l = c.legs;
   s["legs.jump_distance"] = &l.jump_distance;
   s["legs.jump_ratio"] = &l.jump_ratio;

@@ -160,23 +160,28 @@ std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const 
   points_.fill(scan, X_frame_laser);  // cannot fail: the beam count was checked
   stats_.beams += points_.counts();
   const auto legs = legs_.detect(points_);
+  // Optionally, leg detections on the online grid's structure (as of the previous
+  // scans) are dropped in every mode: chair and table legs in an unmapped room.
+  const bool grid_legs = config_.use_online_static_grid && !map_.has_map() && config_.legs_off_static_grid;
+  auto on_grid = [&](const LegDetection& d) { return grid_legs && grid_.is_static(d.m.z.x(), d.m.z.y()); };
 
   if (config_.mode == TrackerMode::kNnKalman) {
     std::size_t n = 0;
-    for (const LegDetection& d : legs) measurements_[n++] = d.m;
+    for (const LegDetection& d : legs)
+      if (!on_grid(d)) measurements_[n++] = d.m;
+    if (grid_legs) grid_.integrate(points_, t);
     publish(nn_.step(dt, {measurements_.data(), n}));
     return tracks();
   }
 
-  // Births: leg detections, except those on static structure (chair and table legs):
-  // the map's, or without a map the online grid's (as of the previous scans).
-  const bool grid_births = config_.use_online_static_grid && !map_.has_map() && config_.births_off_static_grid;
+  // Births: leg detections, except those on static structure (chair and table legs).
   std::size_t nb = 0;
   for (const LegDetection& d : legs) {
     if (map_.has_map() && map_.distance(d.m.z) < config_.clusters.static_margin) continue;
-    if (grid_births && grid_.is_static(d.m.z.x(), d.m.z.y())) continue;
+    if (on_grid(d)) continue;
     births_[nb++] = d.m;
   }
+  if (grid_legs && config_.mode == TrackerMode::kPhdLegs) grid_.integrate(points_, t);
   std::size_t nz = 0;
   if (config_.mode == TrackerMode::kPhdLegsClusters) {
     const OnlineStaticGrid* grid = config_.use_online_static_grid && !map_.has_map() ? &grid_ : nullptr;

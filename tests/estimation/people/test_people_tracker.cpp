@@ -109,6 +109,39 @@ TEST(PeopleTracker, NnKalmanBaseline) {
   EXPECT_GT(tr.nn_stats().updates, 60u);
 }
 
+// legs_off_static_grid: a chair's two legs seen from a standing laser become static
+// in the online grid, so a legs-only baseline stops tracking them; walkers stay.
+TEST(PeopleTracker, LegsOffStaticGridDropsAStaticLegPair) {
+  World w;
+  w.room.discs.push_back({{2.0, -3.1}, 0.03});  // chair legs, 0.2 m apart, away from the walkers
+  w.room.discs.push_back({{2.0, -2.9}, 0.03});
+  const Eigen::Vector2d chair(2.0, -3.0);
+  auto near_chair = [&](const std::vector<PersonTrack>& tracks) {
+    for (const auto& t : tracks)
+      if ((t.p - chair).norm() < 0.3) return true;
+    return false;
+  };
+  for (const bool off : {false, true}) {
+    PeopleTrackerConfig c = config(TrackerMode::kNnKalman);
+    c.legs_off_static_grid = off;
+    PeopleTracker tr(c);
+    LaserScan scan = carenav::testing::make_scan(kBeams, kFov);
+    std::vector<PersonTrack> last;
+    for (int k = 0; k < 60; ++k) {
+      const double t = k * to_seconds(kPeriod);
+      carenav::testing::cast(w.scene(t), {0.2, 0.0, 0.0}, scan);
+      const auto out = tr.update(scan, {}, k * kPeriod);
+      last.assign(out.begin(), out.end());
+    }
+    EXPECT_EQ(near_chair(last), !off) << "legs_off_static_grid " << off;
+    bool walker = false;
+    for (const auto& t : last)
+      for (std::size_t i = 0; i < w.people.size(); ++i)
+        walker = walker || (t.p - w.at(i, 59 * to_seconds(kPeriod))).norm() < 0.35;
+    EXPECT_TRUE(walker) << "legs_off_static_grid " << off;
+  }
+}
+
 TEST(PeopleTracker, RejectsBadScansWithAReasonAndNeverEmitsNan) {
   const World w;
   PeopleTracker tr(config(TrackerMode::kPhdLegsClusters));
@@ -176,9 +209,11 @@ TEST(PeopleTracker, ConfigValidationNamesTheKey) {
 }
 
 // Zero heap allocations per scan after the first update, in every mode.
-void expect_no_allocation(TrackerMode mode, bool with_map) {
+void expect_no_allocation(TrackerMode mode, bool with_map, bool legs_off_static_grid = false) {
   const World w;
-  PeopleTracker tr(config(mode));
+  PeopleTrackerConfig c = config(mode);
+  c.legs_off_static_grid = legs_off_static_grid;
+  PeopleTracker tr(c);
   if (with_map) tr.set_map(carenav::testing::wall_map(w.room, -4.0, -6.0, 13.0, 6.0));
   // Scans prepared beforehand: the ray caster allocates.
   std::vector<LaserScan> scans;
@@ -202,6 +237,8 @@ TEST(PeopleTrackerAllocation, PhdLegsClustersWithMap) { expect_no_allocation(Tra
 TEST(PeopleTrackerAllocation, PhdLegsClustersOnlineGrid) { expect_no_allocation(TrackerMode::kPhdLegsClusters, false); }
 TEST(PeopleTrackerAllocation, PhdLegs) { expect_no_allocation(TrackerMode::kPhdLegs, false); }
 TEST(PeopleTrackerAllocation, NnKalman) { expect_no_allocation(TrackerMode::kNnKalman, false); }
+TEST(PeopleTrackerAllocation, NnKalmanLegsOffStaticGrid) { expect_no_allocation(TrackerMode::kNnKalman, false, true); }
+TEST(PeopleTrackerAllocation, PhdLegsLegsOffStaticGrid) { expect_no_allocation(TrackerMode::kPhdLegs, false, true); }
 
 }  // namespace
 }  // namespace carenav::estimation::people

@@ -57,7 +57,7 @@ struct PeopleTrackerConfig {
   double p_detect_occluded = 0.15;   ///< detection probability of a component behind a nearer return
   double occlusion_margin = 0.4;     ///< m, a return this much nearer than a component occludes it
   bool use_online_static_grid = true;  ///< without a registered map, remove structure seen for long
-  bool births_off_static_grid = false;  ///< also no births from leg detections on the online grid's structure
+  bool legs_off_static_grid = false;   ///< drop leg detections on the online grid's structure (every mode)
   LegDetectorConfig legs;
   ClusterConfig clusters;
   OnlineStaticGridConfig static_grid;
