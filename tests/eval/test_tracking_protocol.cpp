@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "carenav/core/validation.hpp"
 #include "carenav/eval/tracking_eval.hpp"
 
 namespace carenav::eval {
@@ -189,6 +190,53 @@ TEST_F(GeneratedRecording, TrackersFollowThePersonThroughTheFrames) {
       EXPECT_LT(t.totals.motp(), 0.1);
     }
   }
+}
+
+TEST_F(GeneratedRecording, SameDataAndSettingsGiveByteIdenticalJson) {
+  const TrackingDataset d = load_tracking_dataset(dir_);
+  const TrackingEvalOptions o;
+  const std::string a = tracking_json({evaluate_tracking(d, read_tracking_config({}), o)}, o);
+  const std::string b = tracking_json({evaluate_tracking(d, read_tracking_config({}), o)}, o);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a.find("cpu_"), std::string::npos);  // timings live in tracking_run.json
+}
+
+class TrackingConfigFile : public ::testing::Test {
+ protected:
+  std::filesystem::path file_ = std::filesystem::temp_directory_path() / "carenav_trk_config.yaml";
+  void TearDown() override { std::filesystem::remove(file_); }
+  std::string error(const std::string& yaml) {
+    std::ofstream(file_) << yaml;
+    try {
+      (void)read_tracking_config(file_);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  }
+};
+
+TEST_F(TrackingConfigFile, CommonKeysAndPerTrackerOverrides) {
+  std::ofstream(file_) << "phd:\n  clutter_intensity: 0.5\nlegs:\n  min_points: 3\n"
+                          "nn_kalman:\n  nn:\n    min_hits: 7\n  legs:\n    min_points: 4\n";
+  const TrackingConfigSet s = read_tracking_config(file_);
+  EXPECT_DOUBLE_EQ(s.of(TrackerMode::kPhdLegs).phd.clutter_intensity, 0.5);
+  EXPECT_EQ(s.of(TrackerMode::kPhdLegsClusters).legs.min_points, 3);
+  EXPECT_EQ(s.of(TrackerMode::kNnKalman).legs.min_points, 4);
+  EXPECT_EQ(s.of(TrackerMode::kNnKalman).nn.min_hits, 7);
+  EXPECT_EQ(s.of(TrackerMode::kPhdLegs).nn.min_hits, estimation::people::NnKalmanConfig{}.min_hits);
+  EXPECT_EQ(s.of(TrackerMode::kNnKalman).mode, TrackerMode::kNnKalman);
+}
+
+TEST_F(TrackingConfigFile, BadKeysTypesAndValuesNameFileAndKey) {
+  EXPECT_NE(error("phd:\n  clutter: 1\n").find(":2: phd.clutter: unknown key"), std::string::npos)
+      << error("phd:\n  clutter: 1\n");
+  EXPECT_NE(error("sensor:\n  x: 1\n").find("sensor: unknown section"), std::string::npos);
+  EXPECT_NE(error("legs:\n  min_points: many\n").find("legs.min_points: 'many' has the wrong type"),
+            std::string::npos);
+  const std::string e = error("phd_legs:\n  phd:\n    p_detect: 1.5\n");
+  EXPECT_NE(e.find("(phd_legs)"), std::string::npos) << e;
+  EXPECT_NE(e.find("phd.p_detect = 1.5"), std::string::npos) << e;
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ TEST(TrackingRun, RealRecordingGivesConsistentOutputs) {
   fs::remove_all(out);
   const Result r = run("--quiet --data " + data.string() + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* f : {"tracking.json", "tracking.md", "ospa_general_tracking_moving_1.png",
+  for (const char* f : {"tracking.json", "tracking_run.json", "tracking.md", "ospa_general_tracking_moving_1.png",
                         "tracks_general_tracking_moving_1_phd_legs_clusters.png",
                         "tracks_general_tracking_moving_1_phd_legs.png", "tracks_general_tracking_moving_1_nn_kalman.png"})
     EXPECT_TRUE(fs::is_regular_file(out / f) && fs::file_size(out / f) > 0) << f;
@@ -78,8 +78,15 @@ TEST(TrackingRun, RealRecordingGivesConsistentOutputs) {
     }
     EXPECT_EQ(fp, m["false_positives"].get<int>());
     EXPECT_EQ(truths, 153);
-    EXPECT_EQ(t["processing"]["scans"], 873);
-    EXPECT_GT(t["processing"]["scans_per_s"].get<double>(), 0.0);
+    EXPECT_EQ(t["scans"]["processed"], 873);
+  }
+  std::ifstream rs(out / "tracking_run.json");
+  const auto run_json = nlohmann::json::parse(rs);
+  ASSERT_EQ(run_json["datasets"][0]["processing"].size(), 3u);
+  for (const auto& p : run_json["datasets"][0]["processing"]) {
+    EXPECT_EQ(p["scans"], 873);
+    EXPECT_GT(p["scans_per_s"].get<double>(), 0.0);
+    EXPECT_LE(p["cpu_p50_us"].get<double>(), p["cpu_p99_us"].get<double>());
   }
   std::ifstream md(out / "tracking.md");
   std::stringstream ss;

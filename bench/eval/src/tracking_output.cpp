@@ -220,13 +220,7 @@ std::string tracking_json(const std::vector<DatasetRun>& runs, const TrackingEva
       if (t.people.size() == 1)
         x["one_person"] = {{"id", t.people[0].id}, {"recall", num(t.people[0].recall())},
                            {"motp_m", num(t.people[0].motp())}};
-      x["processing"] = {{"scans", t.scans},
-                         {"scans_rejected", t.scans_rejected},
-                         {"cpu_s", t.cpu_total_s},
-                         {"scans_per_s", t.scans_per_s()},
-                         {"cpu_p50_us", t.cpu_p50_us},
-                         {"cpu_p99_us", t.cpu_p99_us},
-                         {"cpu_max_us", t.cpu_max_us}};
+      x["scans"] = {{"processed", t.scans}, {"rejected", t.scans_rejected}};
       x["labels_reported"] = t.tracks_started;
       ordered_json fr = ordered_json::array();
       for (const auto& f : t.frames) {
@@ -257,6 +251,23 @@ std::string tracking_json(const std::vector<DatasetRun>& runs, const TrackingEva
   }
   j["datasets"] = ds;
   return j.dump(1) + "\n";
+}
+
+std::string tracking_run_json(const std::vector<DatasetRun>& runs) {
+  ordered_json ds = ordered_json::array();
+  for (const auto& r : runs) {
+    ordered_json ts = ordered_json::array();
+    for (const auto& t : r.trackers)
+      ts.push_back({{"tracker", estimation::people::to_string(t.mode)},
+                    {"scans", t.scans},
+                    {"cpu_s", t.cpu_total_s},
+                    {"scans_per_s", t.scans_per_s()},
+                    {"cpu_p50_us", t.cpu_p50_us},
+                    {"cpu_p99_us", t.cpu_p99_us},
+                    {"cpu_max_us", t.cpu_max_us}});
+    ds.push_back({{"name", r.name}, {"processing", ts}});
+  }
+  return ordered_json{{"datasets", ds}}.dump(1) + "\n";
 }
 
 std::string tracking_markdown(const std::vector<DatasetRun>& runs, const TrackingEvalOptions& o) {
@@ -343,8 +354,9 @@ bool write_tracking_outputs(const std::vector<DatasetRun>& runs, const TrackingE
     return false;
   }
   if (!write_text(out / "tracking.json", tracking_json(runs, o)) ||
+      !write_text(out / "tracking_run.json", tracking_run_json(runs)) ||
       !write_text(out / "tracking.md", tracking_markdown(runs, o))) {
-    error = "cannot write tracking.json / tracking.md in " + out.string();
+    error = "cannot write tracking.json / tracking_run.json / tracking.md in " + out.string();
     return false;
   }
   for (const auto& r : runs) {

@@ -134,11 +134,14 @@ class TrackingScorer {
 /// Runs every tracker of `o` over `d`. Not real-time safe.
 DatasetRun evaluate_tracking(const TrackingDataset& d, const TrackingConfigSet& cfg, const TrackingEvalOptions& o);
 
-/// Outputs into `out`: tracking.json, tracking.md, ospa_<dataset>.png and
-/// tracks_<dataset>_<tracker>.png. False with `error` when a file cannot be written.
+/// Outputs into `out`: tracking.json (deterministic: the same data and settings give
+/// the same bytes), tracking_run.json (processing rates: CPU times), tracking.md,
+/// ospa_<dataset>.png and tracks_<dataset>_<tracker>.png. False with `error` when a
+/// file cannot be written.
 bool write_tracking_outputs(const std::vector<DatasetRun>& runs, const TrackingEvalOptions& o,
                             const std::filesystem::path& out, std::string& error);
 std::string tracking_json(const std::vector<DatasetRun>& runs, const TrackingEvalOptions& o);
 std::string tracking_markdown(const std::vector<DatasetRun>& runs, const TrackingEvalOptions& o);
+std::string tracking_run_json(const std::vector<DatasetRun>& runs);
 
 }  // namespace carenav::eval
