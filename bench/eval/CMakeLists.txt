@@ -1,5 +1,5 @@
 # The evaluation programs (DESIGN §2): carenav-eval and its library.
-find_package(ZLIB REQUIRED)  # tracking-sim writes scans.csv.gz
+find_package(ZLIB REQUIRED)  # tracking-sim writes and tracking reads scans.csv.gz
 add_library(carenav_eval STATIC
   src/metrics.cpp
   src/scenario.cpp
@@ -12,11 +12,13 @@ add_library(carenav_eval STATIC
   src/motion_output.cpp
   src/motion_cli.cpp
   src/tracking_sim.cpp
-  src/tracking_sim_cli.cpp)
+  src/tracking_sim_cli.cpp
+  src/tracking_dataset.cpp src/tracking_config.cpp src/tracking_eval.cpp src/tracking_output.cpp
+  src/tracking_cli.cpp)
 add_library(carenav::eval ALIAS carenav_eval)
 target_include_directories(carenav_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(carenav_eval PUBLIC cxx_std_20)
-target_link_libraries(carenav_eval PUBLIC carenav::rt yaml-cpp
+target_link_libraries(carenav_eval PUBLIC carenav::rt carenav::tracking_metrics yaml-cpp
   PRIVATE carenav_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs ZLIB::ZLIB)
 
 add_executable(carenav-eval app/main.cpp)
