@@ -14,6 +14,7 @@ set(RT_CONTROLLER_SOURCES
   src/scheduler.cpp
   src/yaml_reader.cpp
   src/config_loader.cpp
+  src/people_tracker_yaml.cpp
   src/controller_config.cpp
   src/perception_config.cpp
   src/stages/sim_devices_stage.cpp

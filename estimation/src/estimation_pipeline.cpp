@@ -18,8 +18,6 @@ void EstimationConfig::validate(Validator& v) const {
           max_scan_extrapolation_s, "must be >= 0");
   // Checked whether or not the tracker runs: a typo in the section is an error in any mode.
   v.nested("people_tracker", tracker_config());
-  v.check(std::isfinite(tracked_person_radius) && tracked_person_radius > 0.0 && tracked_person_radius <= 2.0,
-          "people_tracker.person_radius", tracked_person_radius, "must be in (0, 2] m");
 }
 
 people::PeopleTrackerConfig EstimationConfig::tracker_config() const {
@@ -84,7 +82,7 @@ void EstimationPipeline::publish_tracks(std::span<const people::PersonTrack> tra
     e.p_map = t.p;
     e.v_map = t.v;
     e.cov = t.cov;
-    e.radius = config_.tracked_person_radius;
+    e.radius = config_.people_tracker.person_radius;
     e.weight = t.weight;
   }
   people_stamp_ = stamp;

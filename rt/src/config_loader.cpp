@@ -7,7 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "carenav/estimation/people/people_tracker.hpp"
+#include "carenav/rt/people_tracker_yaml.hpp"
 #include "devices/sensors_config_loader.hpp"
 #include "yaml_reader.hpp"
 
@@ -193,115 +193,6 @@ void read_people(YamlMap m, hal::sim::WorldConfig& w, const std::filesystem::pat
   m.finish();
 }
 
-/// estimation.people_tracker: every field of PeopleTrackerConfig and its parts
-/// (estimation/people/*.hpp hold the defaults and their reasons). The beam count
-/// and the laser mount are not keys here: they come from `laser` (propagate_shared).
-void read_people_tracker(YamlMap m, estimation::EstimationConfig& e) {
-  auto& t = e.people_tracker;
-  std::string mode = estimation::people::to_string(t.mode);
-  m.get("mode", mode);
-  if (!estimation::people::parse_tracker_mode(mode, t.mode)) {
-    m.fail("mode", mode, "must be phd_legs_clusters, phd_legs or nn_kalman");
-  }
-  m.get("detection_range", t.detection_range);
-  m.get("p_detect_occluded", t.p_detect_occluded);
-  m.get("occlusion_margin", t.occlusion_margin);
-  m.get("use_online_static_grid", t.use_online_static_grid);
-  m.get("person_radius", e.tracked_person_radius);
-  {
-    YamlMap l = m.child("legs");
-    auto& c = t.legs;
-    l.get("jump_distance", c.jump_distance);
-    l.get("jump_ratio", c.jump_ratio);
-    l.get("max_invalid_gap", c.max_invalid_gap);
-    l.get("min_points", c.min_points);
-    l.get("max_range", c.max_range);
-    l.get("leg_width_min", c.leg_width_min);
-    l.get("leg_width_max", c.leg_width_max);
-    l.get("hidden_leg_width_min", c.hidden_leg_width_min);
-    l.get("legs_gap_max", c.legs_gap_max);
-    l.get("legs_apart_span_max", c.legs_apart_span_max);
-    l.get("max_background_segments", c.max_background_segments);
-    l.get("together_width_min", c.together_width_min);
-    l.get("together_width_max", c.together_width_max);
-    l.get("hidden_step_max", c.hidden_step_max);
-    l.get("hidden_span_max", c.hidden_span_max);
-    l.get("centre_offset", c.centre_offset);
-    l.get("sigma_along", c.sigma_along);
-    l.get("sigma_across", c.sigma_across);
-    l.get("max_detections", c.max_detections);
-    l.finish();
-  }
-  {
-    YamlMap k = m.child("clusters");
-    auto& c = t.clusters;
-    k.get("static_margin", c.static_margin);
-    k.get("tolerance", c.tolerance);
-    k.get("min_points", c.min_points);
-    k.get("max_points", c.max_points);
-    k.get("min_width", c.min_width);
-    k.get("max_width", c.max_width);
-    k.get("max_range", c.max_range);
-    k.get("centre_offset", c.centre_offset);
-    k.get("sigma", c.sigma);
-    k.get("max_clusters", c.max_clusters);
-    k.finish();
-  }
-  {
-    YamlMap g = m.child("static_grid");
-    auto& c = t.static_grid;
-    g.get("size", c.size);
-    g.get("resolution", c.resolution);
-    g.get("log_odds_hit", c.log_odds_hit);
-    g.get("log_odds_miss", c.log_odds_miss);
-    g.get("log_odds_max", c.log_odds_max);
-    g.get("log_odds_min", c.log_odds_min);
-    g.get("decay_rate", c.decay_rate);
-    g.get("static_threshold", c.static_threshold);
-    g.get("neighbourhood", c.neighbourhood);
-    g.get("raytrace_range", c.raytrace_range);
-    g.get("raytrace_beam_stride", c.raytrace_beam_stride);
-    g.finish();
-  }
-  {
-    YamlMap p = m.child("phd");
-    auto& c = t.phd;
-    p.get("process_noise", c.process_noise);
-    p.get("p_survival", c.p_survival);
-    p.get("p_detect", c.p_detect);
-    p.get("clutter_intensity", c.clutter_intensity);
-    p.get("birth_weight", c.birth_weight);
-    p.get("birth_velocity_sigma", c.birth_velocity_sigma);
-    p.get("birth_gate", c.birth_gate);
-    p.get("update_gate", c.update_gate);
-    p.get("gate_distance", c.gate_distance);
-    p.get("prune_threshold", c.prune_threshold);
-    p.get("merge_threshold", c.merge_threshold);
-    p.get("extract_threshold", c.extract_threshold);
-    p.get("keep_threshold", c.keep_threshold);
-    p.get("min_variance", c.min_variance);
-    p.get("max_components", c.max_components);
-    p.get("max_measurements", c.max_measurements);
-    p.get("max_births", c.max_births);
-    p.get("max_pairs_per_component", c.max_pairs_per_component);
-    p.finish();
-  }
-  {
-    YamlMap n = m.child("nn");
-    auto& c = t.nn;
-    n.get("process_noise", c.process_noise);
-    n.get("gate", c.gate);
-    n.get("birth_velocity_sigma", c.birth_velocity_sigma);
-    n.get("min_hits", c.min_hits);
-    n.get("max_misses", c.max_misses);
-    n.get("max_tracks", c.max_tracks);
-    n.get("max_detections", c.max_detections);
-    n.get("min_variance", c.min_variance);
-    n.finish();
-  }
-  m.finish();
-}
-
 void read_estimation(YamlMap m, estimation::EstimationConfig& e) {
   {
     YamlMap o = m.child("odometry");
@@ -330,7 +221,7 @@ void read_estimation(YamlMap m, estimation::EstimationConfig& e) {
     c.get("scans_to_clear", e.costmap.scans_to_clear);
     c.finish();
   }
-  read_people_tracker(m.child("people_tracker"), e);
+  read_people_tracker_config(m.raw("people_tracker"), m.qualify("people_tracker"), m.file(), e.people_tracker);
   m.finish();
 }
 

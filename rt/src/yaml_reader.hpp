@@ -39,6 +39,11 @@ class YamlMap {
   }
   /// A nested mapping; absent → an empty mapping (all defaults).
   YamlMap child(const std::string& key);
+  /// The raw node under `key` (marked read), for readers that take a YAML::Node.
+  YAML::Node raw(const std::string& key) {
+    seen_.insert(key);
+    return at(key);
+  }
   /// A sequence of nodes (absent → empty).
   std::vector<YAML::Node> sequence(const std::string& key);
   /// Wraps a sequence element that must be a mapping.

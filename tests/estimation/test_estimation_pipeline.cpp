@@ -381,12 +381,12 @@ TEST(EstimationPipeline, NoTrackerWithoutTrackPeople) {
 TEST(EstimationConfig, PeopleTrackerKeysAreValidatedUnderTheirPath) {
   EstimationConfig c;
   c.people_tracker.phd.p_detect = 1.5;
-  c.tracked_person_radius = 0.0;
+  c.people_tracker.person_radius = 0.0;
   Validator v;
   c.validate(v);
   ASSERT_EQ(v.issues().size(), 2u);
-  EXPECT_EQ(v.issues()[0].key, "people_tracker.phd.p_detect");
-  EXPECT_EQ(v.issues()[1].key, "people_tracker.person_radius");
+  EXPECT_EQ(v.issues()[0].key, "people_tracker.person_radius");
+  EXPECT_EQ(v.issues()[1].key, "people_tracker.phd.p_detect");
   // The mount is the laser's.
   c = EstimationConfig{};
   c.X_base_laser = {0.3, -0.1, 0.5};

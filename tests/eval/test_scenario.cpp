@@ -212,12 +212,17 @@ TEST_F(ScenarioTest, PlannerRegistry) {
   ASSERT_NE(find_planner("gdwa-mo"), nullptr);
   EXPECT_TRUE(find_planner("gdwa-mo")->needs_people);
   EXPECT_EQ(find_planner("nope"), nullptr);
-  // A planner that needs people cannot run with the pipeline's perception.
+  // A planner that needs people runs on the oracle unless told otherwise, and on
+  // the people tracker's tracks with perception pipeline.
   const Scenario s = load_scenario(scenario("duration_s: 5\n"));
   EpisodeSpec e;
   e.planner = find_planner("gdwa-mo");
+  EXPECT_TRUE(instantiate(s, e).perception.is_oracle());
   e.perception = "pipeline";
-  EXPECT_THROW((void)instantiate(s, e), ConfigError);
+  const auto c = instantiate(s, e);
+  EXPECT_FALSE(c.perception.is_oracle());
+  EXPECT_TRUE(c.perception.provides_people());
+  EXPECT_EQ(c.planner.variant, "gdwa-mo");
 }
 
 }  // namespace

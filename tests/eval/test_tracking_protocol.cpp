@@ -229,14 +229,19 @@ TEST_F(TrackingConfigFile, CommonKeysAndPerTrackerOverrides) {
 }
 
 TEST_F(TrackingConfigFile, BadKeysTypesAndValuesNameFileAndKey) {
-  EXPECT_NE(error("phd:\n  clutter: 1\n").find(":2: phd.clutter: unknown key"), std::string::npos)
-      << error("phd:\n  clutter: 1\n");
-  EXPECT_NE(error("sensor:\n  x: 1\n").find("sensor: unknown section"), std::string::npos);
-  EXPECT_NE(error("legs:\n  min_points: many\n").find("legs.min_points: 'many' has the wrong type"),
-            std::string::npos);
-  const std::string e = error("phd_legs:\n  phd:\n    p_detect: 1.5\n");
-  EXPECT_NE(e.find("(phd_legs)"), std::string::npos) << e;
-  EXPECT_NE(e.find("phd.p_detect = 1.5"), std::string::npos) << e;
+  // The controller's reader (estimation.people_tracker), so the messages are its own.
+  const auto has = [&](const std::string& yaml, const std::string& part) {
+    const std::string e = error(yaml);
+    EXPECT_NE(e.find(part), std::string::npos) << "message: " << e << "\nexpected: " << part;
+  };
+  has("phd:\n  clutter: 1\n", ":2: phd.clutter = clutter: unknown key");
+  has("sensor:\n  x: 1\n", ":1: sensor = sensor: unknown key");
+  has("legs:\n  min_points: many\n", ":2: legs.min_points = many: must be an integer");
+  has("phd_legs:\n  legs:\n    bogus: 1\n", ":3: phd_legs.legs.bogus = bogus: unknown key");
+  has("mode: nn_kalman\n", ":1: mode: not a key here");
+  has("nn_kalman: 3\n", "nn_kalman: must be a map of overrides");
+  has("phd_legs:\n  phd:\n    p_detect: 1.5\n", "(phd_legs)");
+  has("phd_legs:\n  phd:\n    p_detect: 1.5\n", "phd.p_detect = 1.5");
 }
 
 }  // namespace

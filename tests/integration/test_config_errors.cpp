@@ -195,7 +195,7 @@ TEST_F(ConfigErrors, PeopleTrackerKeysLoad) {
   EXPECT_DOUBLE_EQ(t.p_detect_occluded, 0.2);
   EXPECT_DOUBLE_EQ(t.occlusion_margin, 0.3);
   EXPECT_FALSE(t.use_online_static_grid);
-  EXPECT_DOUBLE_EQ(e.tracked_person_radius, 0.3);
+  EXPECT_DOUBLE_EQ(t.person_radius, 0.3);
   const auto& l = t.legs;
   EXPECT_DOUBLE_EQ(l.jump_distance, 0.11);
   EXPECT_DOUBLE_EQ(l.jump_ratio, 0.03);

@@ -321,11 +321,6 @@ YAML::Node episode_tree(const Scenario& s, const EpisodeSpec& e) {
   if (e.planner != nullptr) {
     std::string perception = e.perception;
     if (perception.empty() && e.planner->needs_people) perception = "oracle";
-    if (e.planner->needs_people && perception != "oracle") {
-      throw ConfigError("planner " + std::string(e.planner->name) +
-                        " needs people's velocities: it runs with perception oracle until tracking exists, not " +
-                        perception);
-    }
     set_key(tree, "planner", "variant", std::string(e.planner->name));
     if (!perception.empty()) set_key(tree, "perception", "mode", perception);
   }

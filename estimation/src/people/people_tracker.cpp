@@ -62,6 +62,8 @@ void PeopleTrackerConfig::validate(Validator& v) const {
           "p_detect_occluded", p_detect_occluded, "must be in [0, 1]");
   v.check(std::isfinite(occlusion_margin) && occlusion_margin >= 0.0, "occlusion_margin", occlusion_margin,
           "must be >= 0");
+  v.check(std::isfinite(person_radius) && person_radius > 0.0 && person_radius <= 2.0, "person_radius",
+          person_radius, "must be in (0, 2] m");
   v.check(mode == TrackerMode::kPhdLegsClusters || mode == TrackerMode::kPhdLegs || mode == TrackerMode::kNnKalman,
           "mode", static_cast<int>(mode), "must be phd_legs_clusters, phd_legs or nn_kalman");
   v.nested("legs", legs);

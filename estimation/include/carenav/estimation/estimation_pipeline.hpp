@@ -37,7 +37,6 @@ struct EstimationConfig {
   /// laser mount are overwritten from `people_tracker.beams` as the runtime sets
   /// it (the laser's beam count) and from X_base_laser.
   people::PeopleTrackerConfig people_tracker;
-  double tracked_person_radius = 0.25;    ///< m, body disc reported with each track (the planner's person)
   void validate(Validator& v) const;      ///< nested: odometry.*, pose.*, costmap.*, people_tracker.*
   /// The tracker's configuration with the laser mount filled in from X_base_laser.
   people::PeopleTrackerConfig tracker_config() const;

@@ -58,6 +58,7 @@ struct PeopleTrackerConfig {
   double occlusion_margin = 0.4;     ///< m, a return this much nearer than a component occludes it
   bool use_online_static_grid = true;  ///< without a registered map, remove structure seen for long
   bool legs_off_static_grid = false;   ///< drop leg detections on the online grid's structure (every mode)
+  double person_radius = 0.25;         ///< m, body disc reported with each track (the planner's person)
   LegDetectorConfig legs;
   ClusterConfig clusters;
   OnlineStaticGridConfig static_grid;
