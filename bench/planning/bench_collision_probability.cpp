@@ -41,7 +41,9 @@ std::vector<PersonEstimate> crowd(int n, std::uint64_t seed) {
 
 void BM_PeopleCollisionCycle(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  PeopleCollisionModel m(PeopleCollisionConfig{}, 30, 0.1, 128);
+  PeopleCollisionConfig cfg;
+  cfg.negligible_probability = static_cast<double>(state.range(1)) * 1e-6;
+  PeopleCollisionModel m(cfg, 30, 0.1, 128);
   const TrajectoryBatch b = fan();
   const auto people = crowd(n, 7);
   std::vector<double> step(static_cast<std::size_t>(b.count * b.steps)), beyond(static_cast<std::size_t>(b.count));
@@ -53,8 +55,9 @@ void BM_PeopleCollisionCycle(benchmark::State& state) {
     benchmark::DoNotOptimize(step.data());
   }
   state.counters["integrals"] = static_cast<double>(m.last_integrals());
+  state.counters["quadratures"] = static_cast<double>(m.last_quadratures());
 }
-BENCHMARK(BM_PeopleCollisionCycle)->Arg(0)->Arg(10)->Arg(30)->Arg(60)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PeopleCollisionCycle)->ArgsProduct({{0, 10, 30, 60, 100}, {1}})->Args({30, 100})->Unit(benchmark::kMillisecond);
 
 void BM_GaussianDisc(benchmark::State& state) {
   const double sigma = static_cast<double>(state.range(0)) / 100.0;

@@ -95,14 +95,29 @@ TEST(GaussianDisc, IsotropicEqualsNonCentralChiSquared) {
 }
 
 TEST(GaussianDisc, SeriesAndQuadratureAgreeWhereTheySwitch) {
-  // σ_min = 2·radius switches from the quadrature to the wide-Gaussian series.
-  const double radius = 0.5, s = 2.0 * radius;
-  for (double ratio : {1.0, 0.5}) {
+  // σ_min = kDiscSeriesSigma·radius switches from the quadrature to the series.
+  const double radius = 0.5, s = kDiscSeriesSigma * radius;
+  for (double ratio : {1.0, 0.5, 0.1}) {
     for (double d : {0.0, 0.5, 1.5, 3.0}) {
       const auto cov = [&](double f) { return covariance(s * f / ratio, ratio, 0.4); };
       const Eigen::Vector2d mean(d, 0.3 * d);
       EXPECT_NEAR(gaussian_disc_probability(mean, cov(1.0 - 1e-9), radius),
-                  gaussian_disc_probability(mean, cov(1.0 + 1e-9), radius), 1e-5)
+                  gaussian_disc_probability(mean, cov(1.0 + 1e-9), radius), 1e-4)
+          << "ratio " << ratio << " distance " << d;
+    }
+  }
+}
+
+TEST(GaussianDisc, SeriesMatchesMonteCarloAtItsLowerLimit) {
+  // The series' worst case is at σ_min = kDiscSeriesSigma·R: check it there against
+  // the sampling reference too, not only against the quadrature.
+  constexpr std::uint32_t kSamples = 1u << 18;
+  const double radius = 0.65;
+  for (double ratio : {1.0, 0.6, 0.3}) {
+    for (double d : {0.0, 0.4, 0.9, 1.8}) {
+      const Eigen::Matrix2d cov = covariance(kDiscSeriesSigma * radius * 1.0001 / ratio, ratio, 0.7);
+      const Eigen::Vector2d mean(d, -0.5 * d);
+      EXPECT_NEAR(gaussian_disc_probability(mean, cov, radius), monte_carlo(mean, cov, radius, kSamples), 1e-3)
           << "ratio " << ratio << " distance " << d;
     }
   }

@@ -99,14 +99,15 @@ TEST(PeopleCollision, FarPeopleAreRuledOutWithoutIntegrals) {
 
 TEST(PeopleCollision, PruningDoesNotChangeTheAnswer) {
   PeopleCollisionConfig pruned, exhaustive;
-  exhaustive.cutoff_sigma = 1e6;
+  exhaustive.negligible_probability = 1e-300;
   PeopleCollisionModel a(pruned, kSteps, kDt, 8), c(exhaustive, kSteps, kDt, 8);
   const auto b = three_commands();
   const std::vector<PersonEstimate> people{person(3.0, 0.5, -0.8, 0.0), person(1.5, 2.5, 0.0, -1.0),
                                            person(6.0, -2.0, 0.3, 0.3)};
   const Result ra = run(a, b, people), rc = run(c, b, people);
   EXPECT_LT(a.last_integrals(), c.last_integrals());
-  for (std::size_t i = 0; i < ra.step.size(); ++i) EXPECT_NEAR(ra.step[i], rc.step[i], 1e-8) << i;
+  // Each skipped pair is provably below negligible_probability (1e-6).
+  for (std::size_t i = 0; i < ra.step.size(); ++i) EXPECT_NEAR(ra.step[i], rc.step[i], 3e-6) << i;
 }
 
 TEST(PeopleCollision, ConstantVelocityReachesFurtherThanTheMarginalIntention) {

@@ -14,7 +14,6 @@ constexpr std::array<double, 5> kNode{0.1488743389816312, 0.4333953941292472, 0.
 constexpr std::array<double, 5> kWeight{0.2955242247147529, 0.2692667193099963, 0.2190863625159820,
                                         0.1494513491505806, 0.0666713443086881};
 constexpr double kTail = 7.0;          // σ beyond which the mass is < 3e-12
-constexpr double kSeriesSigma = 2.0;   // σ_min / R from which the series is used
 
 double normal_cdf(double z) { return 0.5 * std::erfc(-z * (0.5 * std::numbers::sqrt2)); }
 
@@ -113,20 +112,11 @@ double gaussian_disc_probability(const Eigen::Vector2d& mean, const Eigen::Matri
     return f.chord(std::sqrt(R * R - ma * ma));
   }
 
-  if (sa >= kSeriesSigma * R) {
-    // Wide Gaussian: the mean of the density over the disc by its Taylor series,
-    // f(0) + R²/8 Δf + R⁴/192 Δ²f, with Δ of the Gaussian in closed form. Error
-    // ≤ 1e-5 for σ_min ≥ 2R (measured against the quadrature, see the tests).
-    const double ia = 1.0 / l_minor, ib = 1.0 / l_major;  // Σ⁻¹ in the eigenbasis
-    const double ga = ia * ma, gb = ib * mb;               // Σ⁻¹ μ
-    const double u = ga * ga + gb * gb;                    // |Σ⁻¹ μ|²
-    const double tr = ia + ib;                             // tr Σ⁻¹
-    const double b3 = ia * ga * ga + ib * gb * gb;         // μᵀ Σ⁻³ μ
-    const double d2 = ia * ia + ib * ib;                   // tr Σ⁻²
-    const double pdf = std::exp(-0.5 * (ia * ma * ma + ib * mb * mb)) / (2.0 * std::numbers::pi * sa * sb);
-    const double R2 = R * R;
-    const double mean_factor = 1.0 + R2 / 8.0 * (u - tr) + R2 * R2 / 192.0 * ((u - tr) * (u - tr) - 4.0 * b3 + 2.0 * d2);
-    return std::clamp(std::numbers::pi * R2 * pdf * mean_factor, 0.0, 1.0);
+  if (sa >= kDiscSeriesSigma * R) {
+    // Wide Gaussian: the series, with S⁻¹ from the eigen-decomposition.
+    const double ia = 1.0 / l_minor, ib = 1.0 / l_major;
+    const double a_inv = cs * cs * ib + sn * sn * ia, b_inv = cs * sn * (ib - ia), c_inv = sn * sn * ib + cs * cs * ia;
+    return gaussian_disc_series(mean.x(), mean.y(), a_inv, b_inv, c_inv, 1.0 / (sa * sb), R);
   }
 
   const double xlo = std::max(-R, ma - kTail * sa), xhi = std::min(R, ma + kTail * sa);

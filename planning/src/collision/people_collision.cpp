@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include <boost/math/distributions/normal.hpp>
 #include <Eigen/Eigenvalues>
 
 #include "carenav/planning/collision/gaussian_disc.hpp"
@@ -11,8 +12,16 @@
 namespace carenav::planning {
 namespace {
 
-/// Largest eigenvalue of a symmetric 2×2 matrix, closed form.
+/// Largest and smallest eigenvalues of a symmetric 2×2 matrix, closed form.
 double max_eigenvalue(double a, double b, double c) { return 0.5 * (a + c) + std::hypot(0.5 * (a - c), b); }
+double min_eigenvalue(double a, double b, double c) { return 0.5 * (a + c) - std::hypot(0.5 * (a - c), b); }
+
+/// Squared distance from (x, y) to the box [x0, x1] × [y0, y1] (0 inside).
+double box_distance2(double x, double y, const double* box) {
+  const double dx = std::max({box[0] - x, 0.0, x - box[2]});
+  const double dy = std::max({box[1] - y, 0.0, y - box[3]});
+  return dx * dx + dy * dy;
+}
 
 /// Clamps a symmetric 4×4 covariance to positive semi-definite; true if it changed.
 bool repair_covariance(Eigen::Matrix4d& P) {
@@ -34,20 +43,29 @@ void PeopleCollisionConfig::validate(Validator& v) const {
   v.nested("prior", prior);
   v.check(std::isfinite(q) && q >= 0.0, "q", q, "must be ≥ 0 (m²/s³)");
   v.nested("robot", robot);
-  v.check(std::isfinite(cutoff_sigma) && cutoff_sigma >= 3.0, "cutoff_sigma", cutoff_sigma, "must be ≥ 3");
+  v.check(std::isfinite(negligible_probability) && negligible_probability > 0.0 && negligible_probability <= 1e-3,
+          "negligible_probability", negligible_probability, "must be in (0, 1e-3]");
   v.check(std::isfinite(max_person_speed) && max_person_speed > 0.0, "max_person_speed", max_person_speed, "must be > 0 (m/s)");
   v.check(std::isfinite(unexplored_max_s) && unexplored_max_s >= 0.0, "unexplored_max_s", unexplored_max_s, "must be ≥ 0 (s)");
   v.check(std::isfinite(max_speed_for_nan) && max_speed_for_nan > 0.0, "max_speed_for_nan", max_speed_for_nan, "must be > 0 (m/s)");
 }
 
-PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int steps, double dt, int max_people)
+PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int steps, double dt, int max_people,
+                                           int max_trajectories)
     : cfg_(cfg), steps_(std::max(steps, 1)), dt_(dt), max_people_(std::max(max_people, 0)) {
   Validator v;
   cfg_.validate(v);
   throw_if_invalid(v, "people collision model");
   if (cfg_.intention == PeopleCollisionConfig::Intention::kMarginal) betas_ = stratified_beta_samples(cfg_.prior);
   const std::size_t n = static_cast<std::size_t>(max_people_) * static_cast<std::size_t>(steps_);
-  for (auto* a : {&mx_, &my_, &cxx_, &cxy_, &cyy_, &sig_}) a->assign(n, 0.0);
+  for (auto* a : {&mx_, &my_, &cxx_, &cxy_, &cyy_, &sig_, &lmin_}) a->assign(n, 0.0);
+  chunk_ = std::max(max_trajectories, 1);
+  const std::size_t m = static_cast<std::size_t>(chunk_) * static_cast<std::size_t>(steps_);
+  for (auto* a : {&px_, &py_, &rxx_, &rxy_, &ryy_, &surv_}) a->assign(m, 0.0);
+  box_.assign(static_cast<std::size_t>(steps_) * 5, 0.0);
+  // Q(z) = negligible_probability: a Gaussian along any direction puts less mass
+  // than that more than z σ beyond its mean.
+  z_negligible_ = -boost::math::quantile(boost::math::normal_distribution<double>(), cfg_.negligible_probability);
   state_.resize(static_cast<std::size_t>(max_people_));
   radius_.assign(static_cast<std::size_t>(max_people_), 0.0);
   beyond_.resize(static_cast<std::size_t>(std::ceil(cfg_.unexplored_max_s / kBeyondStep)) + 2);
@@ -110,6 +128,7 @@ void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, doubl
       cxy_[a] = g.cov(0, 1);
       cyy_[a] = g.cov(1, 1);
       sig_[a] = std::sqrt(std::max(0.0, max_eigenvalue(g.cov(0, 0), g.cov(0, 1), g.cov(1, 1))));
+      lmin_[a] = min_eigenvalue(g.cov(0, 0), g.cov(0, 1), g.cov(1, 1));
     }
     ++n_people_;
   }
@@ -123,37 +142,129 @@ Gaussian2 PeopleCollisionModel::prediction(int j, int k) const {
   return g;
 }
 
+double PeopleCollisionModel::pair_probability(double dx, double dy, double sxx, double sxy, double syy, double R) {
+  // Strip bound along the mean's direction u: the disc lies in |u·d| ≤ R, so its
+  // mass is at most Q((ρ − R) / σ_u) with σ_u² = uᵀSu (tighter than σ_max).
+  const double rho2 = dx * dx + dy * dy;
+  if (rho2 > R * R) {
+    const double gap = std::sqrt(rho2) - R;
+    const double su2 = (dx * dx * sxx + 2.0 * dx * dy * sxy + dy * dy * syy) / rho2;
+    if (!(gap * gap <= z_negligible_ * z_negligible_ * su2)) return 0.0;
+  }
+  ++last_integrals_;
+  const double lmin = min_eigenvalue(sxx, sxy, syy);
+  const double w = kDiscSeriesSigma * R;
+  if (lmin >= w * w) {
+    const double det = sxx * syy - sxy * sxy, inv = 1.0 / det;
+    return gaussian_disc_series(dx, dy, syy * inv, -sxy * inv, sxx * inv, std::sqrt(inv), R);
+  }
+  ++last_quadratures_;
+  Eigen::Matrix2d S;
+  S << sxx, sxy, sxy, syy;
+  return gaussian_disc_probability({dx, dy}, S, R);
+}
+
+void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, int i0, int n, const Pose2& start,
+                                          const PoseCovariance& P0, double robot_radius, std::span<double> p_step) {
+  const int steps = std::min(steps_, b.steps);
+  const auto un = static_cast<std::size_t>(n);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Step-major copies of the poses and the robot's covariance along each trajectory.
+  for (int k = 0; k < steps; ++k) {
+    double* box = box_.data() + 5 * static_cast<std::size_t>(k);
+    box[0] = box[1] = kInf;
+    box[2] = box[3] = -kInf;
+    box[4] = 0.0;
+  }
+  for (int i = 0; i < n; ++i) {
+    const double v = std::abs(b.v[static_cast<std::size_t>(i0 + i)]);
+    for (int k = 0; k < steps; ++k) {
+      const std::size_t src = b.at(i0 + i, k), dst = static_cast<std::size_t>(k) * un + static_cast<std::size_t>(i);
+      const double x = b.x[src], y = b.y[src];
+      const Eigen::Matrix2d Sr = robot_position_covariance(P0, x - start.x, y - start.y, v * (k + 1) * b.dt, cfg_.robot);
+      px_[dst] = x;
+      py_[dst] = y;
+      rxx_[dst] = Sr(0, 0);
+      rxy_[dst] = 0.5 * (Sr(0, 1) + Sr(1, 0));
+      ryy_[dst] = Sr(1, 1);
+      surv_[dst] = 1.0;
+      double* box = box_.data() + 5 * static_cast<std::size_t>(k);
+      box[0] = std::min(box[0], x);
+      box[1] = std::min(box[1], y);
+      box[2] = std::max(box[2], x);
+      box[3] = std::max(box[3], y);
+      box[4] = std::max(box[4], max_eigenvalue(rxx_[dst], rxy_[dst], ryy_[dst]));
+    }
+  }
+  const double z = z_negligible_;
+  for (int k = 0; k < steps; ++k) {
+    const double* box = box_.data() + 5 * static_cast<std::size_t>(k);
+    const std::size_t o = static_cast<std::size_t>(k) * un;
+    const double* px = px_.data() + o;
+    const double* py = py_.data() + o;
+    const double* rxx = rxx_.data() + o;
+    const double* rxy = rxy_.data() + o;
+    const double* ryy = ryy_.data() + o;
+    double* surv = surv_.data() + o;
+    const double sr_max = std::sqrt(std::max(0.0, box[4]));
+    for (int j = 0; j < n_people_; ++j) {
+      const std::size_t a = at(j, k);
+      const double R = robot_radius + radius_[static_cast<std::size_t>(j)];
+      const double mx = mx_[a], my = my_[a];
+      // σ_max(Σp + Σr) ≤ σ_max(Σp) + σ_max(Σr): one bound for the whole step.
+      const double reach = R + z * (sig_[a] + sr_max);
+      if (!(box_distance2(mx, my, box) <= reach * reach)) continue;
+      const double r2 = reach * reach;
+      const double cxx = cxx_[a], cxy = cxy_[a], cyy = cyy_[a];
+      const double w = kDiscSeriesSigma * R;
+      if (lmin_[a] >= w * w) {
+        // λ_min only grows with the robot's covariance: the series holds for every pair.
+        for (int i = 0; i < n; ++i) {
+          const double dx = mx - px[i], dy = my - py[i];
+          if (!(dx * dx + dy * dy <= r2)) continue;
+          const double sxx = cxx + rxx[i], sxy = cxy + rxy[i], syy = cyy + ryy[i];
+          const double inv = 1.0 / (sxx * syy - sxy * sxy);
+          surv[i] *= 1.0 - gaussian_disc_series(dx, dy, syy * inv, -sxy * inv, sxx * inv, std::sqrt(inv), R);
+          ++last_integrals_;
+        }
+      } else {
+        for (int i = 0; i < n; ++i) {
+          const double dx = mx - px[i], dy = my - py[i];
+          if (!(dx * dx + dy * dy <= r2)) continue;
+          surv[i] *= 1.0 - pair_probability(dx, dy, cxx + rxx[i], cxy + rxy[i], cyy + ryy[i], R);
+        }
+      }
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < b.steps; ++k) {
+      p_step[b.at(i0 + i, k)] =
+          k < steps ? 1.0 - surv_[static_cast<std::size_t>(k) * un + static_cast<std::size_t>(i)] : 0.0;
+    }
+  }
+}
+
 void PeopleCollisionModel::evaluate(const TrajectoryBatch& b, const Pose2& start, const PoseCovariance& P0_in,
                                     double robot_radius, bool unexplored, std::span<double> p_step,
                                     std::span<double> p_beyond) {
   last_integrals_ = 0;
+  last_quadratures_ = 0;
   PoseCovariance P0 = P0_in;
   if (!P0.allFinite()) P0 = PoseCovariance::Identity();  // no fix quality known: 1 m, 1 rad
+  P0 = 0.5 * (P0 + P0.transpose()).eval();
+  {
+    // The step loop relies on the robot's covariance being positive semi-definite.
+    const Eigen::SelfAdjointEigenSolver<PoseCovariance> es(P0);
+    if (es.eigenvalues().minCoeff() < 0.0) {
+      P0 = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+    }
+  }
   const int steps = std::min(steps_, b.steps);
+  for (int i0 = 0; i0 < b.count; i0 += chunk_) {
+    evaluate_chunk(b, i0, std::min(chunk_, b.count - i0), start, P0, robot_radius, p_step);
+  }
   for (int i = 0; i < b.count; ++i) {
     const double v = b.v[static_cast<std::size_t>(i)];
-    for (int k = 0; k < b.steps; ++k) {
-      const std::size_t ik = b.at(i, k);
-      double survive = 1.0;
-      if (k < steps) {
-        const double px = b.x[ik], py = b.y[ik];
-        const double t = (k + 1) * b.dt;
-        const Eigen::Matrix2d Sr = robot_position_covariance(P0, px - start.x, py - start.y, std::abs(v) * t, cfg_.robot);
-        const double sr = std::sqrt(std::max(0.0, max_eigenvalue(Sr(0, 0), Sr(0, 1), Sr(1, 1))));
-        for (int j = 0; j < n_people_; ++j) {
-          const std::size_t a = at(j, k);
-          const double R = robot_radius + radius_[static_cast<std::size_t>(j)];
-          const double dx = mx_[a] - px, dy = my_[a] - py;
-          const double reach = R + cfg_.cutoff_sigma * (sig_[a] + sr);
-          if (dx * dx + dy * dy > reach * reach) continue;
-          Eigen::Matrix2d S;
-          S << cxx_[a] + Sr(0, 0), cxy_[a] + Sr(0, 1), cxy_[a] + Sr(1, 0), cyy_[a] + Sr(1, 1);
-          survive *= 1.0 - gaussian_disc_probability({dx, dy}, S, R);
-          ++last_integrals_;
-        }
-      }
-      p_step[ik] = 1.0 - survive;
-    }
     double beyond = 0.0;
     if (unexplored && n_people_ > 0 && b.steps > 0) {
       // The earliest time after the horizon at which each person could touch the
@@ -180,9 +291,9 @@ void PeopleCollisionModel::evaluate(const TrajectoryBatch& b, const Pose2& start
         const double t = T + tau;
         const double rx = b.x[e] + std::max(v, 0.0) * tau * hx, ry = b.y[e] + std::max(v, 0.0) * tau * hy;
         const Gaussian2 g = predict_position(state_[static_cast<std::size_t>(j)], beyond_moments(tau), cfg_.q);
-        const Eigen::Matrix2d Sr = robot_position_covariance(P0, rx - start.x, ry - start.y, std::abs(v) * t, cfg_.robot);
-        survive *= 1.0 - gaussian_disc_probability(g.mean - Eigen::Vector2d(rx, ry), g.cov + Sr, R);
-        ++last_integrals_;
+        const Eigen::Matrix2d S =
+            g.cov + robot_position_covariance(P0, rx - start.x, ry - start.y, std::abs(v) * t, cfg_.robot);
+        survive *= 1.0 - pair_probability(g.mean.x() - rx, g.mean.y() - ry, S(0, 0), 0.5 * (S(0, 1) + S(1, 0)), S(1, 1), R);
       }
       beyond = 1.0 - survive;
     }

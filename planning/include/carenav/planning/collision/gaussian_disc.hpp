@@ -2,7 +2,12 @@
 // The probability that a 2-D Gaussian point lies inside a disc (DESIGN §4.4):
 // the relative position d = person − robot ~ N(μ, Σ) collides when |d| < r_robot
 // + r_person. There is no closed form for anisotropic Σ; this integrates it in
-// one dimension, in a bounded number of operations.
+// one dimension, in a bounded number of operations; a Gaussian wider than the
+// disc has a four-term series that needs no eigen-decomposition (the planner's
+// hot path calls it directly, see people_collision.cpp).
+#include <algorithm>
+#include <cmath>
+
 #include <Eigen/Core>
 
 namespace carenav::planning {
@@ -23,5 +28,33 @@ namespace carenav::planning {
 /// → 0 (no information where the person is: the caller decides). Never NaN.
 /// Real-time safe (no allocation).
 double gaussian_disc_probability(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov, double radius);
+
+/// σ_min / radius from which gaussian_disc_series is used (error ≤ 1e-4 there,
+/// measured against the quadrature over random means and anisotropies).
+inline constexpr double kDiscSeriesSigma = 1.1;
+
+/// The disc mass of N(mean, S) for a Gaussian wider than the disc: πR² times the
+/// mean of the density over the disc, by the series Σₙ (R²/4)ⁿ Δⁿf(0) / (n!(n+1)!)
+/// to n = 3, with the Laplacians of the Gaussian in closed form. Input: the mean
+/// (mx, my), S⁻¹ = [a b; b c] and 1/√det S. Only for σ_min(S) ≥ kDiscSeriesSigma·R.
+/// Branch-free, no eigen-decomposition: the planner's per-pair hot path.
+/// Real-time safe.
+inline double gaussian_disc_series(double mx, double my, double a, double b, double c, double inv_sqrt_det,
+                                   double R) {
+  const double wx = a * mx + b * my, wy = b * mx + c * my;  // S⁻¹μ
+  const double s = wx * wx + wy * wy;                        // |S⁻¹μ|²
+  const double maha = mx * wx + my * wy;                     // μᵀS⁻¹μ
+  const double ux = a * wx + b * wy, uy = b * wx + c * wy;   // S⁻²μ
+  const double p = wx * ux + wy * uy;                        // μᵀS⁻³μ
+  const double q2 = ux * ux + uy * uy;                       // μᵀS⁻⁴μ
+  const double T = a + c, T2 = a * a + 2.0 * b * b + c * c;  // tr S⁻¹, tr S⁻²
+  const double T3 = T * T * T - 3.0 * T * (a * c - b * b);   // tr S⁻³ (Cayley–Hamilton)
+  const double d = s - T;                                    // Δf / f
+  const double h = d * d - 4.0 * p + 2.0 * T2;               // Δ²f / f
+  const double g = h * d - 8.0 * d * p + 24.0 * q2 + 4.0 * d * T2 - 8.0 * T3;  // Δ³f / f
+  const double R2 = R * R;
+  const double mean_factor = 1.0 + R2 * (d / 8.0 + R2 * (h / 192.0 + R2 * g / 9216.0));
+  return std::clamp(0.5 * R2 * inv_sqrt_det * std::exp(-0.5 * maha) * mean_factor, 0.0, 1.0);
+}
 
 }  // namespace carenav::planning

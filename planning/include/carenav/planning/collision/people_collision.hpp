@@ -7,9 +7,12 @@
 // the earliest time beyond the horizon at which contact is physically possible
 // (the "unexplored times", thesis Fig. 6.5).
 //
-// Cost: per cycle, people × steps predictions; per trajectory, only the
-// (person, step) pairs that a quick bound cannot rule out reach the disc
-// integral (cutoff_sigma standard deviations: the neglected mass is < 1e-9).
+// Cost: per cycle, people × steps predictions. Then step by step: a person
+// whose disc mass is provably below negligible_probability for every pose of
+// the step (a strip bound against the poses' bounding box) costs nothing; the
+// rest are evaluated per trajectory in step-major struct-of-arrays loops, the
+// same bound first, then the closed-form series when the combined Gaussian is
+// wider than the disc (most pairs late in the horizon), else the quadrature.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -33,7 +36,9 @@ struct PeopleCollisionConfig {
   IntentionPriorConfig prior;        ///< the Gamma prior on β and its K samples
   double q = 0.3;                    ///< m²/s³, people's acceleration noise density
   RobotUncertaintyConfig robot;
-  double cutoff_sigma = 6.0;         ///< pairs further than this many σ from contact are skipped
+  /// Pairs whose disc mass is provably below this (strip bound) count as 0: the
+  /// error per pair is at most this. 1e-6 skips most pairs of a crowd.
+  double negligible_probability = 1e-6;
   double max_person_speed = 1.8;     ///< m/s, bound used for the unexplored times
   double unexplored_max_s = 5.0;     ///< s beyond the horizon; later contact is not considered
   double max_speed_for_nan = 1.8;    ///< m/s: a person with a non-finite velocity is taken as standing with this velocity σ
@@ -43,8 +48,10 @@ struct PeopleCollisionConfig {
 
 class PeopleCollisionModel {
  public:
-  /// Sized for `steps` poses every `dt` s and up to `max_people`. Not real-time safe.
-  PeopleCollisionModel(const PeopleCollisionConfig& cfg, int steps, double dt, int max_people);
+  /// Sized for `steps` poses every `dt` s, up to `max_people` and batches of up to
+  /// `max_trajectories` (larger batches are evaluated in chunks). Not real-time safe.
+  PeopleCollisionModel(const PeopleCollisionConfig& cfg, int steps, double dt, int max_people,
+                       int max_trajectories = 512);
 
   /// Predicts everyone at the trajectory step times, shifted by `time_offset_s`
   /// (how much older the people's estimate is than the trajectories' start).
@@ -68,8 +75,10 @@ class PeopleCollisionModel {
   Gaussian2 prediction(int j, int k) const;
   std::uint64_t skipped_people() const { return skipped_; }
   std::uint64_t repaired_people() const { return repaired_; }
-  /// Disc integrals evaluated in the last evaluate() (the rest were ruled out by the bound).
+  /// Disc masses evaluated in the last evaluate() (the rest were ruled out by the bound).
   std::uint64_t last_integrals() const { return last_integrals_; }
+  /// Of these, the ones that needed the quadrature (the rest used the series).
+  std::uint64_t last_quadratures() const { return last_quadratures_; }
 
  private:
   IntentionMoments moments_at(double t) const;
@@ -77,6 +86,12 @@ class PeopleCollisionModel {
   /// the unexplored times need them per trajectory and person.
   IntentionMoments beyond_moments(double tau) const;
   static constexpr double kBeyondStep = 0.05;  ///< s between table entries
+  /// One chunk of trajectories [i0, i0 + n) of the batch.
+  void evaluate_chunk(const TrajectoryBatch& b, int i0, int n, const Pose2& start, const PoseCovariance& P0,
+                      double robot_radius, std::span<double> p_step);
+  /// Disc mass of N((dx, dy), S) for contact radius R: 0 under the bound, else the
+  /// series or the quadrature. Real-time safe.
+  double pair_probability(double dx, double dy, double sxx, double sxy, double syy, double R);
   std::size_t at(int j, int k) const {
     return static_cast<std::size_t>(j) * static_cast<std::size_t>(steps_) + static_cast<std::size_t>(k);
   }
@@ -87,14 +102,20 @@ class PeopleCollisionModel {
   int max_people_;
   std::vector<double> betas_;
   // Per (person, step): predicted mean, covariance and an upper bound of its σ.
-  std::vector<double> mx_, my_, cxx_, cxy_, cyy_, sig_;
+  std::vector<double> mx_, my_, cxx_, cxy_, cyy_, sig_, lmin_;
+  // Step-major scratch for one chunk of trajectories: pose, robot covariance and
+  // survival probability at [k·chunk + i].
+  int chunk_ = 0;
+  std::vector<double> px_, py_, rxx_, rxy_, ryy_, surv_;
+  std::vector<double> box_;  ///< per step: x0, y0, x1, y1, σ_max of the robot
+  double z_negligible_ = 0.0;  ///< the strip bound's z for negligible_probability
   // Per person: the repaired state (for the unexplored times) and contact radius.
   std::vector<PersonState4> state_;
   std::vector<double> radius_;
   std::vector<IntentionMoments> beyond_;  ///< at T + n·kBeyondStep, T the horizon
   double time_offset_ = 0.0;
   int n_people_ = 0;
-  std::uint64_t skipped_ = 0, repaired_ = 0, last_integrals_ = 0;
+  std::uint64_t skipped_ = 0, repaired_ = 0, last_integrals_ = 0, last_quadratures_ = 0;
 };
 
 }  // namespace carenav::planning
