@@ -55,7 +55,16 @@ estimation:
 planner:
   global: {lookahead: 1.5, clearance_distance: 0.8, clearance_weight: 2.0, blocked_cycles_to_replan: 10}
   dwa: {nv: 15, nw: 21, horizon_s: 3.0, dt_s: 0.1, v_max: 0.8, w_max: 1.2, acc_v: 0.8, acc_w: 2.0}
-  variant: gdwa            # gdwa | gdwa-mo (also avoids people predicted at constant velocity; needs perception.mode: oracle)
+  variant: gdwa            # gdwa | gdwa-mo (also avoids people predicted at constant velocity) | pa (collision probability,
+                           # β marginalised) | pa-beta (fixed β); people-aware variants need perception.mode: oracle
+  # collision_probability:  # pa / pa-beta (README: planner.collision_probability), defaults:
+  #   policy: trajectory    # trajectory: 1 − Π(1 − P_k) | step: discounted Σ γ^k P_k
+  #   unexplored: true      # add the probability at the earliest contact beyond the horizon
+  #   static_obstacles: true
+  #   weight: 4.0
+  #   step_discount: 0.95
+  #   reject_above: 0.2     # riskier candidates are rejected; if all are, the least risky one (status min_risk)
+  #   beta: 0.61            # 1/s, pa-beta only (thesis: 0.61 and 1.59)
 
 perception:                # where the planner's people come from
   mode: pipeline           # pipeline: the estimation stack (no people tracker yet: people are laser marks only)

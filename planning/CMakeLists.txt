@@ -15,6 +15,10 @@ else()
   set(CARENAV_PLANNING_ESTIMATION carenav_estimation_headers)
 endif()
 
+# libccd: exact convex tests of a polygon footprint against obstacle cells.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ccd REQUIRED IMPORTED_TARGET GLOBAL ccd)
+
 carenav_module(planning
   SOURCES
     src/distance_transform.cpp
@@ -32,6 +36,7 @@ carenav_module(planning
     src/critics/clearance_critic.cpp
     src/critics/oscillation_critic.cpp
     src/critics/moving_obstacle_critic.cpp
+    src/critics/collision_probability_critic.cpp
     src/dwa_config.cpp
     src/dwa.cpp
     src/planner_registry.cpp
@@ -39,5 +44,6 @@ carenav_module(planning
     src/collision/gaussian_disc.cpp
     src/collision/robot_uncertainty.cpp
     src/collision/people_collision.cpp
+    src/collision/static_collision.cpp
   PUBLIC_DEPS carenav::core ${CARENAV_PLANNING_ESTIMATION}
-  PRIVATE_DEPS Boost::headers)
+  PRIVATE_DEPS Boost::headers PkgConfig::ccd)

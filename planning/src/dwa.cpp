@@ -50,6 +50,7 @@ const char* to_string(PlanStatus s) {
     case PlanStatus::NoPose: return "no_pose";
     case PlanStatus::Idle: return "idle";
     case PlanStatus::BadInput: return "bad_input";
+    case PlanStatus::MinRisk: return "min_risk";
   }
   return "unknown";
 }
@@ -59,6 +60,7 @@ void PlannerConfig::validate(Validator& v) const {
   v.nested("dwa", dwa);
   v.check(find_planner_variant(variant) != nullptr, "variant", variant, "must be one of: " + planner_variant_names());
   v.nested("moving_obstacles", moving_obstacles);
+  v.nested("collision_probability", collision_probability);
   if (std::isfinite(moving_obstacles.horizon_s) && std::isfinite(dwa.horizon_s)) {
     v.check(moving_obstacles.horizon_s <= dwa.horizon_s + 1e-9, "moving_obstacles.horizon_s", moving_obstacles.horizon_s,
             "must be <= dwa.horizon_s (" + std::to_string(dwa.horizon_s) + " s): only the rolled-out poses can be checked");
@@ -345,6 +347,9 @@ PlanResult Planner::plan(const estimation::WorldSnapshot& world, TimeNs now) {
   CriticContext ctx = context(world, X0, vel, gs, now);
   ctx.rollout_start = world.stamp + from_seconds(lead);
   r.rejected_by_critics = apply_constraints(batch_, ctx, batch_.valid);
+  for (std::size_t c = 0; c < critics_.size(); ++c) {
+    if (critics_[c].enabled() && critics_[c].safety_fallback()) r.min_risk = true;
+  }
   const int best = score(ctx);
 
   int valid = 0;
@@ -355,7 +360,8 @@ PlanResult Planner::plan(const estimation::WorldSnapshot& world, TimeNs now) {
     r.cmd = {batch_.v[ub], batch_.w[ub]};
     r.best_index = best;
     r.best_cost = batch_.cost[ub];
-    r.status = PlanStatus::Ok;
+    // The event is the status change (the run log reports it on /events).
+    r.status = r.min_risk ? PlanStatus::MinRisk : PlanStatus::Ok;
   } else {
     const double err = wrap_angle(ctx.heading_to_local_goal - X.yaw);
     // Fastest rate from which the rotation can still brake at acc_w before the heading.

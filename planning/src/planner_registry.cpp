@@ -3,6 +3,7 @@
 #include <array>
 #include <memory>
 
+#include "carenav/planning/critics/collision_probability_critic.hpp"
 #include "carenav/planning/critics/moving_obstacle_critic.hpp"
 #include "carenav/planning/dwa.hpp"
 
@@ -17,12 +18,24 @@ void configure_gdwa_mo(Planner& planner, const PlannerConfig& cfg) {
                                                             cfg.dwa.nv * cfg.dwa.nw, cfg.dwa.steps()));
 }
 
+void add_collision_probability(Planner& planner, const PlannerConfig& cfg, bool marginal) {
+  planner.add_critic(std::make_unique<CollisionProbabilityCritic>(cfg.collision_probability, marginal, cfg.footprint,
+                                                                  cfg.dwa.nv * cfg.dwa.nw, cfg.dwa.steps(), cfg.dwa.dt_s));
+}
+void configure_pa(Planner& planner, const PlannerConfig& cfg) { add_collision_probability(planner, cfg, true); }
+void configure_pa_beta(Planner& planner, const PlannerConfig& cfg) { add_collision_probability(planner, cfg, false); }
+
 constexpr std::array kVariants{
     PlannerVariant{"gdwa", "DWA on the navigation function; people only as laser marks in the costmap", false,
                    &configure_gdwa},
     PlannerVariant{"gdwa-mo",
                    "GDWA+MO: gdwa that also rejects trajectories meeting people predicted at constant velocity", true,
                    &configure_gdwa_mo},
+    PlannerVariant{"pa",
+                   "probabilistic: scores each candidate by its collision probability with people whose intention "
+                   "(beta) is marginalised, plus static obstacles under pose uncertainty",
+                   true, &configure_pa},
+    PlannerVariant{"pa-beta", "pa with one fixed beta (planner.collision_probability.beta)", true, &configure_pa_beta},
 };
 
 }  // namespace

@@ -276,6 +276,32 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     o.get("clearance_saturation", c.clearance_saturation);
     o.finish();
   }
+  {
+    YamlMap o = m.child("collision_probability");
+    auto& c = p.collision_probability;
+    o.get("policy", c.policy);
+    o.get("unexplored", c.unexplored);
+    o.get("static_obstacles", c.static_obstacles);
+    o.get("weight", c.weight);
+    o.get("step_discount", c.step_discount);
+    o.get("reject_above", c.reject_above);
+    o.get("beta", c.beta);
+    o.get("max_age_s", c.max_age_s);
+    o.get("max_pose_sigma_xy", c.max_pose_sigma_xy);
+    o.get("max_pose_sigma_yaw", c.max_pose_sigma_yaw);
+    o.get("max_people", c.max_people);
+    auto& q = c.people;
+    o.get("beta_prior_shape", q.prior.shape);
+    o.get("beta_prior_scale", q.prior.scale);
+    o.get("beta_samples", q.prior.samples);
+    o.get("q", q.q);
+    o.get("negligible_probability", q.negligible_probability);
+    o.get("max_person_speed", q.max_person_speed);
+    o.get("unexplored_max_s", q.unexplored_max_s);
+    o.get("alpha_trans", q.robot.alpha_trans);
+    o.get("min_sigma_xy", q.robot.min_sigma_xy);
+    o.finish();
+  }
   m.finish();
 }
 

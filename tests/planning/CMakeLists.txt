@@ -10,6 +10,7 @@ carenav_test(test_planning
     test_planner_registry.cpp
     test_dwa.cpp
     test_planner_config.cpp
+    test_collision_probability_critic.cpp
   LIBS carenav::planning
   LABELS planning)
 

@@ -29,7 +29,7 @@ TEST(PlannerRegistry, KnowsGdwaFirstAndGdwaMo) {
   EXPECT_TRUE(find_planner_variant("gdwa-mo")->needs_people);
   EXPECT_EQ(find_planner_variant("GDWA"), nullptr);
   EXPECT_EQ(find_planner_variant(""), nullptr);
-  EXPECT_EQ(planner_variant_names(), "gdwa, gdwa-mo");
+  EXPECT_EQ(planner_variant_names(), "gdwa, gdwa-mo, pa, pa-beta");
 }
 
 TEST(PlannerRegistry, UnknownVariantIsAConfigErrorNamingKeyValueAndKnownNames) {

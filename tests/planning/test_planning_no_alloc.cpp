@@ -84,6 +84,32 @@ TEST(NoAllocation, PlannerCyclesWithGdwaMoAndPeople) {
   drive(planner, {4.0, 1.4}, 12);
 }
 
+TEST(NoAllocation, PlannerCyclesWithPaAndPeople) {
+  // The probabilistic variants: people model, static sigma points, the safety rule.
+  const auto map = test::corridor_map(20.0, 3.0, 0.05, 0.1);
+  for (const char* variant : {"pa", "pa-beta"}) {
+    for (const char* policy : {"trajectory", "step"}) {
+      PlannerConfig cfg;
+      cfg.variant = variant;
+      cfg.collision_probability.policy = policy;
+      Planner planner(map, cfg);
+      ASSERT_TRUE(planner.set_goal({18.0, 1.6}));
+      drive(planner, {4.0, 1.4}, 12);
+    }
+  }
+}
+
+TEST(NoAllocation, PlannerCyclesWithPaAndAPolygonFootprint) {
+  const auto map = test::corridor_map(20.0, 3.0, 0.05, 0.1);
+  PlannerConfig cfg;
+  cfg.variant = "pa";
+  cfg.footprint.polygon = {{0.3, -0.25}, {0.3, 0.25}, {-0.3, 0.25}, {-0.3, -0.25}};
+  cfg.footprint.update_circumscribed();
+  Planner planner(map, cfg);
+  ASSERT_TRUE(planner.set_goal({18.0, 1.6}));
+  drive(planner, {4.0, 1.4}, 12);
+}
+
 TEST(NoAllocation, GoalsAndAStar) {
   const auto map = test::corridor_map(20.0, 3.0, 0.05, 0.1);
   Planner planner(map, PlannerConfig{});

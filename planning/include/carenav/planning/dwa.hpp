@@ -23,6 +23,7 @@
 #include "carenav/planning/dynamic_window.hpp"
 #include "carenav/planning/footprint_checker.hpp"
 #include "carenav/planning/global_planner.hpp"
+#include "carenav/planning/critics/collision_probability_critic.hpp"
 #include "carenav/planning/critics/moving_obstacle_critic.hpp"
 #include "carenav/planning/progress_checker.hpp"
 #include "carenav/planning/trajectory_batch.hpp"
@@ -38,6 +39,7 @@ struct PlannerConfig {
   /// predicted at constant velocity).
   std::string variant = "gdwa";
   MovingObstaclesConfig moving_obstacles;  ///< used by variants that need people (gdwa-mo)
+  CollisionProbabilityConfig collision_probability;  ///< used by the probabilistic variants (pa, pa-beta)
 
   /// Also checks global.nf.robot_radius ≥ the footprint's inscribed radius (a global path
   /// the robot cannot fit through would leave the DWA nothing valid).
@@ -55,6 +57,7 @@ enum class PlanStatus {
   // --- additions ---
   Idle,         ///< no goal has been set: zero command
   BadInput,     ///< malformed costmap (array sizes do not match its geometry): zero command
+  MinRisk,      ///< safety rule: every candidate's collision probability exceeded the bound; the least risky one's command
 };
 const char* to_string(PlanStatus s);
 
@@ -70,6 +73,7 @@ struct PlanResult {
   bool stuck = false;              ///< progress checker verdict (status is Stuck when it overrides Ok/Rotating/Stopped)
   bool replanned = false;          ///< the global planner replanned with the costmap overlay this cycle
   int rejected_by_critics = 0;     ///< trajectories free of obstacles that a constraint critic rejected (e.g. moving people)
+  bool min_risk = false;           ///< a critic's safety rule chose the least risky command (status MinRisk unless Stuck)
 };
 
 class Planner {

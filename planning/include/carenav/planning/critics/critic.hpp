@@ -64,6 +64,11 @@ class Critic {
     return 0;
   }
 
+  /// True when the last reject() applied a safety rule (e.g. every candidate too
+  /// risky: only the least risky one kept); the planner then reports
+  /// PlanStatus::MinRisk. Real-time safe.
+  virtual bool safety_fallback() const { return false; }
+
   const std::string& name() const { return name_; }
   double weight() const { return weight_; }
   void set_weight(double w) { weight_ = w; }

@@ -1,0 +1,84 @@
+#pragma once
+// The probabilistic planner's critic (thesis chapters 5–6, DESIGN §4.3–4.4): every
+// candidate's probability of collision with people (unknown-intention motion model,
+// robot pose uncertainty from the snapshot's localisation covariance) and with static
+// obstacles (pose sigma points against the distance fields). Cost policies:
+//   trajectory  risk = 1 − Π_k (1 − P_k) · (1 − P_beyond)
+//   step        risk = min(1, Σ_k γ^k P_k + γ^N P_beyond)
+// where P_beyond is the probability at the earliest later contact (unexplored times,
+// switchable). reject() removes candidates whose risk exceeds reject_above; when every
+// candidate does, the safety rule keeps only the least risky one (which slows or
+// stops the robot) and reports it (safety_fallback(), PlanStatus::MinRisk).
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "carenav/core/footprint.hpp"
+#include "carenav/core/validation.hpp"
+#include "carenav/planning/collision/people_collision.hpp"
+#include "carenav/planning/collision/static_collision.hpp"
+#include "carenav/planning/critics/critic.hpp"
+
+namespace carenav::planning {
+
+/// planner.collision_probability.*
+struct CollisionProbabilityConfig {
+  std::string policy = "trajectory";  ///< trajectory | step
+  bool unexplored = true;             ///< add the probability at the earliest contact beyond the horizon
+  bool static_obstacles = true;       ///< fold in the static obstacles' probability (sigma points)
+  double weight = 4.0;                ///< critic weight (the other critics are about [0, 1])
+  double step_discount = 0.95;        ///< γ per step of the step policy
+  double reject_above = 0.2;          ///< candidates with a higher risk are rejected (1: never)
+  double beta = 0.61;                 ///< 1/s, β of the fixed-β variant (pa-beta)
+  double max_age_s = 1.0;             ///< s: people's estimates older than this are ignored
+  double max_pose_sigma_xy = 0.5;     ///< m: the localisation covariance is capped here (lost fix: not the planner's job)
+  double max_pose_sigma_yaw = 0.3;    ///< rad: same for the heading
+  int max_people = 128;               ///< people evaluated per cycle (the rest are counted)
+  PeopleCollisionConfig people;       ///< prior, q, robot uncertainty, bound, unexplored-time bounds (intention set by the variant)
+
+  bool step_policy() const { return policy == "step"; }
+  void validate(Validator& v) const;
+};
+
+class CollisionProbabilityCritic final : public Critic {
+ public:
+  static constexpr const char* kName = "collision_probability";
+  /// `marginal`: β marginalised (pa); else the fixed cfg.beta (pa-beta). Sized for
+  /// batches of `max_trajectories` × `steps` of `dt`. Not real-time safe.
+  CollisionProbabilityCritic(const CollisionProbabilityConfig& cfg, bool marginal, const Footprint& footprint,
+                             int max_trajectories, int steps, double dt);
+
+  void score(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<double> cost) const override;
+  int reject(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<std::uint8_t> valid) override;
+  bool safety_fallback() const override { return fallback_; }
+
+  /// Risk of each trajectory of the last batch reject() saw (policy value, [0, 1]).
+  std::span<const double> risk() const { return {risk_.data(), static_cast<std::size_t>(risk_count_)}; }
+  const CollisionProbabilityConfig& config() const { return cfg_; }
+  const PeopleCollisionModel& people_model() const { return people_; }
+
+  struct Stats {
+    std::uint64_t calls = 0;
+    std::uint64_t rejected = 0;        ///< trajectories rejected above the bound
+    std::uint64_t fallbacks = 0;       ///< cycles in which every candidate exceeded the bound
+    std::uint64_t stale_people = 0;    ///< people ignored as older than max_age_s
+    std::uint64_t non_finite = 0;      ///< risks that came out non-finite (taken as 1)
+  };
+  const Stats& stats() const { return stats_; }
+
+ private:
+  void compute(const TrajectoryBatch& batch, const CriticContext& ctx);
+
+  CollisionProbabilityConfig cfg_;
+  double robot_radius_;
+  PeopleCollisionModel people_;
+  StaticCollisionModel static_;
+  std::vector<double> p_step_, p_beyond_, risk_;
+  int risk_count_ = 0;
+  const TrajectoryBatch* risk_batch_ = nullptr;
+  bool fallback_ = false;
+  Stats stats_;
+};
+
+}  // namespace carenav::planning

@@ -1,0 +1,170 @@
+#include "carenav/planning/critics/collision_probability_critic.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "carenav/planning/navigation_function.hpp"
+
+namespace carenav::planning {
+namespace {
+
+bool positive(double x) { return std::isfinite(x) && x > 0.0; }
+
+const CollisionProbabilityConfig& checked(const CollisionProbabilityConfig& c, int max_trajectories, int steps) {
+  Validator v("collision_probability");
+  c.validate(v);
+  v.check(max_trajectories >= 1, "max_trajectories", max_trajectories, "must be >= 1");
+  v.check(steps >= 1, "steps", steps, "must be >= 1");
+  throw_if_invalid(v, "CollisionProbabilityCritic");
+  return c;
+}
+
+PeopleCollisionConfig people_config(const CollisionProbabilityConfig& c, bool marginal) {
+  PeopleCollisionConfig p = c.people;
+  p.intention = marginal ? PeopleCollisionConfig::Intention::kMarginal : PeopleCollisionConfig::Intention::kFixedBeta;
+  p.beta = c.beta;
+  return p;
+}
+
+/// The localisation covariance, symmetrised, with non-finite entries replaced by the
+/// caps and each axis scaled down to its cap (D P D keeps it positive semi-definite).
+PoseCovariance capped(const PoseCovariance& P_in, const CollisionProbabilityConfig& c) {
+  PoseCovariance P = P_in;
+  const double caps[3] = {c.max_pose_sigma_xy, c.max_pose_sigma_xy, c.max_pose_sigma_yaw};
+  if (!P.allFinite()) {
+    P.setZero();
+    for (int i = 0; i < 3; ++i) P(i, i) = caps[i] * caps[i];
+    return P;
+  }
+  P = 0.5 * (P + P.transpose()).eval();
+  Eigen::Vector3d d;
+  for (int i = 0; i < 3; ++i) {
+    const double s = std::sqrt(std::max(P(i, i), 0.0));
+    d[i] = s > caps[i] ? caps[i] / s : 1.0;
+  }
+  return d.asDiagonal() * P * d.asDiagonal();
+}
+
+}  // namespace
+
+void CollisionProbabilityConfig::validate(Validator& v) const {
+  v.check(policy == "trajectory" || policy == "step", "policy", policy, "must be trajectory or step");
+  v.check(std::isfinite(weight) && weight >= 0.0, "weight", weight, "must be finite and >= 0");
+  v.check(std::isfinite(step_discount) && step_discount > 0.0 && step_discount <= 1.0, "step_discount", step_discount,
+          "must be in (0, 1]");
+  v.check(std::isfinite(reject_above) && reject_above > 0.0 && reject_above <= 1.0, "reject_above", reject_above,
+          "must be in (0, 1]");
+  v.check(std::isfinite(beta) && beta >= 0.0, "beta", beta, "must be finite and >= 0 (1/s)");
+  v.check(positive(max_age_s), "max_age_s", max_age_s, "must be finite and > 0 (s)");
+  v.check(positive(max_pose_sigma_xy), "max_pose_sigma_xy", max_pose_sigma_xy, "must be finite and > 0 (m)");
+  v.check(positive(max_pose_sigma_yaw), "max_pose_sigma_yaw", max_pose_sigma_yaw, "must be finite and > 0 (rad)");
+  v.check(max_people >= 1 && max_people <= 4096, "max_people", max_people, "must be in [1, 4096]");
+  v.nested("people", people);
+}
+
+CollisionProbabilityCritic::CollisionProbabilityCritic(const CollisionProbabilityConfig& cfg, bool marginal,
+                                                       const Footprint& footprint, int max_trajectories, int steps,
+                                                       double dt)
+    : Critic(kName, checked(cfg, max_trajectories, steps).weight),
+      cfg_(cfg),
+      robot_radius_(footprint.radius),
+      people_(people_config(cfg, marginal), steps, dt, cfg.max_people, max_trajectories),
+      static_(footprint, cfg.people.robot),
+      p_step_(static_cast<std::size_t>(max_trajectories) * static_cast<std::size_t>(steps), 0.0),
+      p_beyond_(static_cast<std::size_t>(max_trajectories), 0.0),
+      risk_(static_cast<std::size_t>(max_trajectories), 0.0) {}
+
+void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticContext& ctx) {
+  risk_batch_ = nullptr;
+  risk_count_ = 0;
+  if (static_cast<std::size_t>(b.count) > risk_.size() ||
+      static_cast<std::size_t>(b.count) * static_cast<std::size_t>(b.steps) > p_step_.size() || ctx.world == nullptr) {
+    return;  // larger than configured: no risk known (the critic then scores 0)
+  }
+  const auto& world = *ctx.world;
+  const PoseCovariance P0 = capped(world.pose_cov, cfg_);
+  const std::span<double> p_step(p_step_.data(), static_cast<std::size_t>(b.count) * static_cast<std::size_t>(b.steps));
+  const std::span<double> p_beyond(p_beyond_.data(), static_cast<std::size_t>(b.count));
+  const double age = to_seconds(ctx.rollout_start - world.people_stamp);
+  if (!world.people.empty() && !(age <= cfg_.max_age_s)) {
+    stats_.stale_people += world.people.size();
+    people_.predict({}, 0.0);
+  } else {
+    people_.predict(world.people, age);
+  }
+  people_.evaluate(b, ctx.X_map_base, P0, robot_radius_, cfg_.unexplored, p_step, p_beyond);
+  if (cfg_.static_obstacles && ctx.nf != nullptr) {
+    const ObstacleView obs(world.costmap, ctx.nf->grid());
+    if (obs.costmap_ok()) static_.accumulate(b, ctx.X_map_base, P0, obs, world.costmap, p_step);
+  }
+  const bool step = cfg_.step_policy();
+  const double g = cfg_.step_discount;
+  for (int i = 0; i < b.count; ++i) {
+    const double* p = p_step_.data() + b.at(i, 0);
+    double r = 0.0;
+    if (step) {
+      double w = 1.0;
+      for (int k = 0; k < b.steps; ++k, w *= g) r += w * p[k];
+      r = std::min(1.0, r + w * p_beyond_[static_cast<std::size_t>(i)]);
+    } else {
+      double survive = 1.0 - p_beyond_[static_cast<std::size_t>(i)];
+      for (int k = 0; k < b.steps; ++k) survive *= 1.0 - p[k];
+      r = 1.0 - survive;
+    }
+    if (!std::isfinite(r)) {
+      ++stats_.non_finite;
+      r = 1.0;
+    }
+    risk_[static_cast<std::size_t>(i)] = std::clamp(r, 0.0, 1.0);
+  }
+  risk_count_ = b.count;
+  risk_batch_ = &b;
+}
+
+int CollisionProbabilityCritic::reject(const TrajectoryBatch& b, const CriticContext& ctx, std::span<std::uint8_t> valid) {
+  ++stats_.calls;
+  fallback_ = false;
+  compute(b, ctx);
+  if (risk_batch_ != &b) return 0;
+  int best = -1, candidates = 0, above = 0;
+  for (int i = 0; i < b.count; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    if (!valid[ui]) continue;
+    ++candidates;
+    if (risk_[ui] > cfg_.reject_above) ++above;
+    if (best < 0 || risk_[ui] < risk_[static_cast<std::size_t>(best)]) best = i;
+  }
+  if (candidates == 0 || above == 0) return 0;
+  int rejected = 0;
+  // Safety rule: every candidate too risky → keep the least risky one only. A
+  // single-trajectory batch (the planner's in-place rotation check) has no choice
+  // to make and is simply rejected.
+  const bool fallback = above == candidates && b.count > 1;
+  for (int i = 0; i < b.count; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    if (!valid[ui]) continue;
+    const bool drop = fallback ? i != best : risk_[ui] > cfg_.reject_above;
+    if (drop) {
+      valid[ui] = 0;
+      ++rejected;
+    }
+  }
+  if (fallback) {
+    fallback_ = true;
+    ++stats_.fallbacks;
+  }
+  stats_.rejected += static_cast<std::uint64_t>(rejected);
+  return rejected;
+}
+
+void CollisionProbabilityCritic::score(const TrajectoryBatch& b, const CriticContext& /*ctx*/,
+                                       std::span<double> cost) const {
+  const bool have = risk_batch_ == &b && risk_count_ == b.count;
+  for (int i = 0; i < b.count; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    if (b.valid[ui]) cost[ui] = have ? risk_[ui] : 0.0;
+  }
+}
+
+}  // namespace carenav::planning

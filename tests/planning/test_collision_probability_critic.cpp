@@ -1,0 +1,364 @@
+// The probabilistic planner's critic (pa, pa-beta): risks, cost policies, the
+// unexplored times, the rejection bound and its safety rule, static obstacles
+// under pose uncertainty, bad tracks, and the planner around it.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "carenav/planning/critics/collision_probability_critic.hpp"
+#include "carenav/planning/dwa.hpp"
+#include "carenav/planning/planner_registry.hpp"
+#include "planning_test_worlds.hpp"
+
+namespace carenav::planning {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+Footprint disc(double r = 0.4) {
+  Footprint f;
+  f.radius = r;
+  return f;
+}
+
+/// Trajectories from (1, 5) heading +x: 0 straight 0.8 m/s, 1 left arc, 2 right
+/// arc, 3 standing; a free 8 m costmap and an empty static map around them.
+struct Fixture {
+  explicit Fixture(CollisionProbabilityConfig c = {}, bool marginal = true, Footprint fp = disc())
+      : map(test::empty_map(200, 200, 0.05)), nf(map, NavigationFunctionConfig{}), batch(4, 30, 0.1),
+        critic(c, marginal, fp, 4, 30, 0.1) {
+    const Pose2 start{1.0, 5.0, 0.0};
+    batch.set_arc(0, start, 0.8, 0.0);
+    batch.set_arc(1, start, 0.6, 1.0);
+    batch.set_arc(2, start, 0.6, -1.0);
+    batch.set_arc(3, start, 0.0, 0.0);
+    world.pose_valid = true;
+    world.X_map_base = start;
+    world.pose_cov = PoseCovariance::Identity() * 1e-4;
+    world.costmap = test::make_costmap({1.0, 5.0}, 8.0);
+    test::finalise(world.costmap, 0.3);
+    ctx.world = &world;
+    ctx.nf = &nf;
+    ctx.X_map_base = start;
+  }
+  PersonEstimate& add(double x, double y, double vx, double vy, double sigma = 0.05) {
+    PersonEstimate p;
+    p.id = static_cast<std::uint32_t>(world.people.size() + 1);
+    p.p_map = {x, y};
+    p.v_map = {vx, vy};
+    p.cov = Eigen::Matrix4d::Identity() * sigma * sigma;
+    p.radius = 0.25;
+    world.people.push_back(p);
+    return world.people.back();
+  }
+  int run() {
+    std::fill(batch.valid.begin(), batch.valid.end(), std::uint8_t{1});
+    return critic.reject(batch, ctx, batch.valid);
+  }
+  double risk(int i) const { return critic.risk()[static_cast<std::size_t>(i)]; }
+  int valid_count() const { return static_cast<int>(std::count(batch.valid.begin(), batch.valid.end(), 1)); }
+
+  OccupancyGrid map;
+  NavigationFunction nf;
+  TrajectoryBatch batch;
+  CollisionProbabilityCritic critic;
+  estimation::WorldSnapshot world;
+  CriticContext ctx;
+};
+
+TEST(CollisionProbabilityCritic, NobodyNothingRiskFree) {
+  Fixture f;
+  EXPECT_EQ(f.run(), 0);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(f.risk(i), 0.0);
+  EXPECT_FALSE(f.critic.safety_fallback());
+}
+
+TEST(CollisionProbabilityCritic, HeadOnPersonMakesDrivingStraightRiskiest) {
+  CollisionProbabilityConfig c;
+  c.reject_above = 1.0;  // score only
+  for (const char* policy : {"trajectory", "step"}) {
+    c.policy = policy;
+    Fixture f(c);
+    f.add(4.5, 5.0, -1.0, 0.0);
+    EXPECT_EQ(f.run(), 0);
+    EXPECT_GT(f.risk(0), 0.5) << policy;
+    EXPECT_LT(f.risk(1), f.risk(0)) << policy;
+    EXPECT_LT(f.risk(2), f.risk(0)) << policy;
+    std::vector<double> cost(4, -1.0);
+    f.critic.score(f.batch, f.ctx, cost);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(cost[static_cast<std::size_t>(i)], f.risk(i));
+  }
+}
+
+TEST(CollisionProbabilityCritic, StepPolicyDiscountsLateContact) {
+  // The same person met late: the discounted sum weighs it less than the trajectory
+  // probability does; met early, both see it.
+  CollisionProbabilityConfig t, s;
+  t.reject_above = s.reject_above = 1.0;
+  t.unexplored = s.unexplored = false;
+  s.policy = "step";
+  s.step_discount = 0.8;
+  Fixture ft(t), fs(s);
+  for (Fixture* f : {&ft, &fs}) f->add(3.6, 5.0, 0.0, 0.0);  // reached after ~2 s straight
+  ft.run();
+  fs.run();
+  EXPECT_GT(ft.risk(0), 0.5);
+  EXPECT_LT(fs.risk(0), 0.5 * ft.risk(0));
+}
+
+TEST(CollisionProbabilityCritic, UnexploredTimesAddRiskBeyondTheHorizon) {
+  CollisionProbabilityConfig on, off;
+  on.reject_above = off.reject_above = 1.0;
+  off.unexplored = false;
+  Fixture a(on), b(off);
+  for (Fixture* f : {&a, &b}) f->add(4.6, 5.0, 0.0, 0.0);  // just beyond the straight 2.4 m
+  a.run();
+  b.run();
+  EXPECT_GT(a.risk(0), b.risk(0) + 0.01);
+  for (int i = 0; i < 4; ++i) EXPECT_GE(a.risk(i), b.risk(i) - 1e-12);
+}
+
+TEST(CollisionProbabilityCritic, RejectsAboveTheBoundAndKeepsTheRest) {
+  // The risks first (nothing rejected), then a bound between the least and the most risky.
+  CollisionProbabilityConfig c;
+  c.reject_above = 1.0;
+  Fixture probe(c);
+  probe.add(2.6, 5.0, 0.0, 0.0);  // standing where the straight trajectory ends
+  probe.run();
+  const double lo = std::min({probe.risk(0), probe.risk(1), probe.risk(2), probe.risk(3)});
+  const double hi = std::max({probe.risk(0), probe.risk(1), probe.risk(2), probe.risk(3)});
+  ASSERT_LT(lo + 0.05, hi);
+  EXPECT_EQ(hi, probe.risk(0));
+  c.reject_above = 0.5 * (lo + hi);
+  Fixture f(c);
+  f.add(2.6, 5.0, 0.0, 0.0);
+  const int rejected = f.run();
+  EXPECT_GE(rejected, 1);
+  EXPECT_FALSE(f.batch.valid[0]);
+  EXPECT_FALSE(f.critic.safety_fallback());
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(f.batch.valid[static_cast<std::size_t>(i)] != 0, f.risk(i) <= c.reject_above) << i;
+  }
+}
+
+TEST(CollisionProbabilityCritic, SafetyRuleKeepsTheLeastRiskyWhenAllExceedTheBound) {
+  CollisionProbabilityConfig c;
+  c.reject_above = 0.05;
+  Fixture f(c);
+  // Surrounded: someone close on every side, walking in.
+  f.add(1.9, 5.0, -0.5, 0.0);
+  f.add(1.0, 5.9, 0.0, -0.5);
+  f.add(1.0, 4.1, 0.0, 0.5);
+  f.add(0.1, 5.0, 0.5, 0.0);
+  f.run();
+  EXPECT_TRUE(f.critic.safety_fallback());
+  ASSERT_EQ(f.valid_count(), 1);
+  int kept = 0;
+  while (!f.batch.valid[static_cast<std::size_t>(kept)]) ++kept;
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_GT(f.risk(i), 0.05);
+    EXPECT_LE(f.risk(kept), f.risk(i));
+  }
+  EXPECT_EQ(f.critic.stats().fallbacks, 1u);
+}
+
+TEST(CollisionProbabilityCritic, BadTracksGiveNoNaNAndPeopleInsideTheFootprintAreCertainContact) {
+  CollisionProbabilityConfig c;
+  c.reject_above = 1.0;
+  Fixture f(c);
+  f.add(kNaN, 5.0, 0.0, 0.0);
+  f.add(3.0, 5.0, kNaN, 0.0);
+  auto& indefinite = f.add(3.0, 6.0, 0.0, 0.0);
+  indefinite.cov(0, 0) = -2.0;
+  auto& huge = f.add(2.0, 4.0, 0.0, 0.0);
+  huge.cov *= 1e14;
+  f.add(1.05, 5.0, 0.0, 0.0);  // inside the footprint
+  f.world.pose_cov(2, 2) = kNaN;
+  f.run();
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_FALSE(std::isnan(f.risk(i))) << i;
+    EXPECT_GE(f.risk(i), 0.0);
+    EXPECT_LE(f.risk(i), 1.0);
+  }
+  EXPECT_GT(f.risk(3), 0.99);  // standing on a person
+  EXPECT_EQ(f.critic.stats().non_finite, 0u);
+}
+
+TEST(CollisionProbabilityCritic, StalePeopleAreIgnoredAndCounted) {
+  CollisionProbabilityConfig c;
+  c.max_age_s = 0.5;
+  Fixture f(c);
+  f.add(2.0, 5.0, 0.0, 0.0);
+  f.ctx.rollout_start = 2 * kNsPerSecond;
+  f.world.people_stamp = 0;
+  f.run();
+  EXPECT_EQ(f.risk(0), 0.0);
+  EXPECT_EQ(f.critic.stats().stale_people, 1u);
+}
+
+TEST(CollisionProbabilityCritic, StaticObstaclesUnderPoseUncertainty) {
+  // A wall 0.55 m beside the straight path: clear of the nominal footprint (0.4 m),
+  // hit by the sigma points once the pose is uncertain by 10 cm.
+  CollisionProbabilityConfig c, off;
+  c.reject_above = off.reject_above = 1.0;
+  off.static_obstacles = false;
+  for (const bool enabled : {true, false}) {
+    Fixture f(enabled ? c : off);
+    test::add_lethal_rect(f.world.costmap, 0.0, 5.55, 5.0, 5.8);
+    test::finalise(f.world.costmap, 0.3);
+    f.world.pose_cov = PoseCovariance::Zero();
+    f.world.pose_cov(0, 0) = f.world.pose_cov(1, 1) = 0.1 * 0.1;
+    f.run();
+    if (enabled) {
+      EXPECT_GT(f.risk(0), 0.1);
+      EXPECT_LT(f.risk(2), f.risk(0));  // turning right, away from the wall
+    } else {
+      EXPECT_EQ(f.risk(0), 0.0);
+    }
+  }
+}
+
+TEST(CollisionProbabilityCritic, PolygonFootprintUsesTheConvexTest) {
+  CollisionProbabilityConfig c;
+  c.reject_above = 1.0;
+  Footprint rect;
+  rect.polygon = {{0.5, -0.25}, {0.5, 0.25}, {-0.3, 0.25}, {-0.3, -0.25}};
+  rect.update_circumscribed();
+  Fixture f(c, true, rect);
+  // A post beside the path: between the inscribed (0.25) and circumscribed radii.
+  test::add_lethal_disc(f.world.costmap, {2.0, 5.36}, 0.03);
+  test::finalise(f.world.costmap, 0.25);
+  f.world.pose_cov = PoseCovariance::Zero();
+  f.world.pose_cov(0, 0) = f.world.pose_cov(1, 1) = 0.05 * 0.05;
+  f.world.pose_cov(2, 2) = 0.1 * 0.1;
+  f.run();
+  EXPECT_GT(f.critic.people_model().people(), -1);
+  EXPECT_GT(f.risk(0), 0.0);
+}
+
+TEST(CollisionProbabilityCritic, FixedBetaVariantsDiffer) {
+  CollisionProbabilityConfig slow, fast;
+  slow.reject_above = fast.reject_above = 1.0;
+  slow.unexplored = fast.unexplored = false;
+  slow.beta = 0.61;
+  fast.beta = 1.59;
+  Fixture a(slow, false), b(fast, false);
+  // Walking across the path's end: a person who slows sooner (larger β) gets there less.
+  for (Fixture* f : {&a, &b}) f->add(3.2, 7.5, 0.0, -1.2);
+  a.run();
+  b.run();
+  EXPECT_GT(a.risk(0), b.risk(0));
+}
+
+TEST(CollisionProbabilityCritic, ConfigValidationNamesTheKey) {
+  CollisionProbabilityConfig c;
+  c.policy = "sometimes";
+  c.reject_above = 0.0;
+  Validator v;
+  c.validate(v);
+  ASSERT_EQ(v.issues().size(), 2u);
+  EXPECT_EQ(v.issues()[0].key, "policy");
+  EXPECT_EQ(v.issues()[1].key, "reject_above");
+  EXPECT_THROW(CollisionProbabilityCritic(c, true, disc(), 4, 30, 0.1), ConfigError);
+}
+
+// --- the planner with pa ---
+
+struct PaCorridor : ::testing::Test {
+  OccupancyGrid map = test::corridor_map(20.0, 4.0, 0.05, 0.1);
+  static PlannerConfig config(const char* variant = "pa") {
+    PlannerConfig c;
+    c.variant = variant;
+    return c;
+  }
+  estimation::WorldSnapshot world(const Pose2& X, const Twist2& v) const {
+    estimation::WorldSnapshot w;
+    w.pose_valid = true;
+    w.X_map_base = X;
+    w.velocity = v;
+    w.pose_cov = PoseCovariance::Identity() * 1e-4;
+    w.costmap = test::make_costmap(X.translation(), 8.0);
+    test::finalise(w.costmap, 0.3);
+    return w;
+  }
+  static PersonEstimate person(double x, double y, double vx, double vy) {
+    PersonEstimate p;
+    p.p_map = {x, y};
+    p.v_map = {vx, vy};
+    p.cov = Eigen::Matrix4d::Identity() * 0.0025;
+    p.radius = 0.25;
+    return p;
+  }
+};
+
+TEST_F(PaCorridor, RegistryHasPaAndPaBetaThatNeedPeople) {
+  for (const char* name : {"pa", "pa-beta"}) {
+    const PlannerVariant* v = find_planner_variant(name);
+    ASSERT_NE(v, nullptr) << name;
+    EXPECT_TRUE(v->needs_people);
+    Planner planner(map, config(name));
+    EXPECT_NE(planner.critics().find(CollisionProbabilityCritic::kName), nullptr);
+  }
+}
+
+TEST_F(PaCorridor, DrivesOnWhenNobodyIsAround) {
+  Planner planner(map, config());
+  ASSERT_TRUE(planner.set_goal({18.0, 2.1}));
+  const PlanResult r = planner.plan(world({2.0, 2.1, 0.0}, {0.5, 0.0}), 0);
+  EXPECT_EQ(r.status, PlanStatus::Ok);
+  EXPECT_GT(r.cmd.v, 0.4);
+}
+
+TEST_F(PaCorridor, PersonWalkingAtTheRobotMakesItSlowOrSwerve) {
+  Planner gdwa(map, config("gdwa")), pa(map, config());
+  auto w = world({2.0, 2.1, 0.0}, {0.5, 0.0});
+  w.people.push_back(person(4.0, 2.1, -1.0, 0.0));
+  for (Planner* p : {&gdwa, &pa}) ASSERT_TRUE(p->set_goal({18.0, 2.1}));
+  const PlanResult rg = gdwa.plan(w, 0), rp = pa.plan(w, 0);
+  const auto* critic = static_cast<const CollisionProbabilityCritic*>(pa.critics().find(CollisionProbabilityCritic::kName));
+  ASSERT_NE(critic, nullptr);
+  ASSERT_GE(rp.best_index, 0);
+  const auto risk = critic->risk();
+  const double chosen = risk[static_cast<std::size_t>(rp.best_index)];
+  EXPECT_FALSE(std::isnan(rp.best_cost));
+  if (rp.status == PlanStatus::MinRisk) {
+    // Nothing under the bound: the least risky of the obstacle-free candidates.
+    for (std::size_t i = 0; i < risk.size(); ++i) {
+      if (pa.trajectories().collision_step[i] < 0) {
+        EXPECT_LE(chosen, risk[i]) << i;
+      }
+    }
+  } else {
+    EXPECT_EQ(rp.status, PlanStatus::Ok);
+    EXPECT_LE(chosen, critic->config().reject_above + 1e-12);
+  }
+  // gdwa drives straight at them; pa does not keep doing so.
+  EXPECT_TRUE(rp.cmd.v < rg.cmd.v - 0.05 || std::abs(rp.cmd.w) > std::abs(rg.cmd.w) + 0.1)
+      << "gdwa (" << rg.cmd.v << ", " << rg.cmd.w << ") pa (" << rp.cmd.v << ", " << rp.cmd.w << ")";
+}
+
+TEST_F(PaCorridor, EveryCommandTooRiskyChoosesTheLeastRiskyAndReportsIt) {
+  Planner pa(map, config());
+  ASSERT_TRUE(pa.set_goal({18.0, 2.1}));
+  auto w = world({5.0, 2.1, 0.0}, {0.5, 0.0});
+  // People inside the footprint and around it, with bad tracks among them.
+  w.people.push_back(person(5.1, 2.1, 0.0, 0.0));
+  w.people.push_back(person(5.9, 2.1, -0.5, 0.0));
+  w.people.push_back(person(5.5, 2.9, kNaN, 0.0));
+  PersonEstimate bad = person(5.5, 1.4, 0.0, 0.3);
+  bad.cov(1, 1) = -1.0;
+  w.people.push_back(bad);
+  const PlanResult r = pa.plan(w, 0);
+  EXPECT_EQ(r.status, PlanStatus::MinRisk);
+  EXPECT_TRUE(r.min_risk);
+  EXPECT_EQ(r.valid_trajectories, 1);
+  EXPECT_FALSE(std::isnan(r.best_cost));
+  EXPECT_LE(r.cmd.v, 0.5);  // not faster than it was going: slows or stops
+  EXPECT_STREQ(to_string(PlanStatus::MinRisk), "min_risk");
+}
+
+}  // namespace
+}  // namespace carenav::planning
