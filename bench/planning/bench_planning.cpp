@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "carenav/core/random.hpp"
@@ -96,6 +98,70 @@ void BM_PlannerCycle(benchmark::State& state) {
   state.counters["trajectories"] = planner.trajectories().count;
 }
 BENCHMARK(BM_PlannerCycle)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+
+double thread_cpu_us() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_nsec) * 1e-3;
+}
+
+/// The whole cycle with people, for the people-aware variants side by side: arg 0
+/// the variant (0 gdwa, 1 gdwa-mo, 2 pa, 3 pa step policy without unexplored times),
+/// arg 1 the people, scattered 0.5–8 m around the robot in the ward, walking at up
+/// to 1.5 m/s (K = 20 β samples, 15 × 21 commands, 30 steps). Thread CPU time per
+/// cycle: median and p99.
+void BM_PlannerCyclePeople(benchmark::State& state) {
+  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa"};
+  const auto map = ward_map();
+  PlannerConfig cfg;
+  cfg.variant = kVariants[state.range(0)];
+  if (state.range(0) == 3) {
+    cfg.collision_probability.policy = "step";
+    cfg.collision_probability.unexplored = false;
+  }
+  Planner planner(map, cfg);
+  if (!planner.set_goal({37.0, 10.0})) state.SkipWithError("goal refused");
+  const Eigen::Vector2d base(10.0, 10.0);
+  Rng rng(7);
+  estimation::WorldSnapshot w;
+  w.pose_valid = true;
+  w.pose_cov = PoseCovariance::Zero();
+  w.pose_cov.diagonal() << 0.03 * 0.03, 0.03 * 0.03, 0.02 * 0.02;
+  std::vector<Eigen::Vector2d> marks;
+  for (int j = 0; j < state.range(1); ++j) {
+    const double r = rng.uniform(0.5, 8.0), a = rng.uniform(-3.14159, 3.14159);
+    const double s = rng.uniform(0.0, 1.5), h = rng.uniform(-3.14159, 3.14159);
+    PersonEstimate p;
+    p.id = static_cast<std::uint32_t>(j + 1);
+    p.p_map = base + Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
+    p.v_map = {s * std::cos(h), s * std::sin(h)};
+    p.cov = Eigen::Matrix4d::Identity() * 0.01;
+    p.radius = 0.25;
+    w.people.push_back(p);
+    marks.push_back(p.p_map);
+  }
+  w.costmap = ward_costmap(base, marks);
+  w.velocity = {0.5, 0.1};
+  std::vector<double> us;
+  us.reserve(1 << 16);
+  int i = 0;
+  for (auto _ : state) {
+    w.X_map_base = {base.x() + 0.05 * (i % 10), base.y() - 0.2 + 0.04 * (i % 10), 0.02 * (i % 5)};
+    const TimeNs now = static_cast<TimeNs>(i) * 100 * kNsPerMillisecond;
+    w.stamp = w.laser_stamp = w.people_stamp = now;
+    const double t0 = thread_cpu_us();
+    const PlanResult r = planner.plan(w, now);
+    us.push_back(thread_cpu_us() - t0);
+    benchmark::DoNotOptimize(r);
+    ++i;
+  }
+  report(state, us);
+  state.SetLabel(std::string(cfg.variant) + (state.range(0) == 3 ? " step/no-unexplored" : ""));
+}
+BENCHMARK(BM_PlannerCyclePeople)
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 10, 30, 60, 100}})
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(0.5);
 
 // 600 cycles = 60 s of driving down the ward corridor, costmap re-windowed on the robot
 // every cycle (built outside the timed region).

@@ -220,5 +220,28 @@ TEST_F(ScenarioTest, PlannerRegistry) {
   EXPECT_THROW((void)instantiate(s, e), ConfigError);
 }
 
+TEST_F(ScenarioTest, PlannerSpecsSetCollisionProbabilityOptions) {
+  const Scenario s = load_scenario(scenario("duration_s: 5\n"));
+  const PlannerSpec step = parse_planner("pa:policy=step:unexplored=off");
+  EXPECT_EQ(step.name, "pa");
+  EXPECT_TRUE(step.needs_people);
+  EpisodeSpec e;
+  e.planner = &step;
+  const auto c = instantiate(s, e);
+  EXPECT_EQ(c.planner.variant, "pa");
+  EXPECT_EQ(c.planner.collision_probability.policy, "step");
+  EXPECT_FALSE(c.planner.collision_probability.unexplored);
+  const PlannerSpec beta = parse_planner("pa-beta:beta=1.59");
+  e.planner = &beta;
+  EXPECT_DOUBLE_EQ(instantiate(s, e).planner.collision_probability.beta, 1.59);
+  EXPECT_EQ(parse_planner("gdwa").options.size(), 0u);
+  EXPECT_THROW((void)parse_planner("pb"), ConfigError);
+  EXPECT_THROW((void)parse_planner("pa:policy"), ConfigError);
+  // Keys and values are the config loader's to check.
+  const PlannerSpec bad = parse_planner("pa:polcy=step");
+  e.planner = &bad;
+  EXPECT_THROW((void)instantiate(s, e), ConfigError);
+}
+
 }  // namespace
 }  // namespace carenav::eval

@@ -213,7 +213,7 @@ namespace {
 const std::vector<PlannerSpec>& planners() {
   static const std::vector<PlannerSpec> all = [] {
     std::vector<PlannerSpec> v;
-    for (const auto& p : planning::planner_variants()) v.push_back({p.name, p.needs_people});
+    for (const auto& p : planning::planner_variants()) v.push_back({p.name, p.needs_people, {}});
     return v;
   }();
   return all;
@@ -227,6 +227,32 @@ const PlannerSpec* find_planner(std::string_view name) {
     if (p.name == name) return &p;
   }
   return nullptr;
+}
+
+PlannerSpec parse_planner(std::string_view spec) {
+  const std::string text(spec);
+  const std::size_t colon = text.find(':');
+  const PlannerSpec* base = find_planner(text.substr(0, colon));
+  if (base == nullptr) {
+    std::string known;
+    for (const auto& q : planners()) known += (known.empty() ? "" : ", ") + std::string(q.name);
+    throw ConfigError("--planners " + text + ": unknown planner (known: " + known + ")");
+  }
+  PlannerSpec out = *base;
+  for (std::size_t at = colon; at != std::string::npos;) {
+    const std::size_t next = text.find(':', at + 1);
+    const std::string kv = text.substr(at + 1, next == std::string::npos ? std::string::npos : next - at - 1);
+    const std::size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size()) {
+      throw ConfigError("--planners " + text + ": option '" + kv + "' must be key=value");
+    }
+    std::string value = kv.substr(eq + 1);
+    if (value == "on") value = "true";
+    if (value == "off") value = "false";
+    out.options.emplace_back(kv.substr(0, eq), value);
+    at = next;
+  }
+  return out;
 }
 
 std::uint64_t episode_seed(std::uint64_t suite_seed, std::string_view scenario, std::size_t episode) {
@@ -327,6 +353,13 @@ YAML::Node episode_tree(const Scenario& s, const EpisodeSpec& e) {
                         perception);
     }
     set_key(tree, "planner", "variant", std::string(e.planner->name));
+    for (const auto& [key, value] : e.planner->options) {
+      YAML::Node planner = shallow_copy(tree["planner"]);
+      YAML::Node cp = shallow_copy(planner["collision_probability"]);
+      cp[key] = YAML::Node(value);
+      planner["collision_probability"] = cp;
+      tree["planner"] = planner;
+    }
     if (!perception.empty()) set_key(tree, "perception", "mode", perception);
   }
   return tree;

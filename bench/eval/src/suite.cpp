@@ -82,16 +82,10 @@ SuiteResult run_suite(const SuiteOptions& options,
   SuiteResult result;
   result.options = options;
   if (options.episodes == 0) throw ConfigError("--episodes 0: must be at least 1");
+  std::vector<PlannerSpec> specs;  // "name[:key=value]..." (parse_planner)
+  for (const auto& name : options.planners) specs.push_back(parse_planner(name));
   std::vector<const PlannerSpec*> planners;
-  for (const auto& name : options.planners) {
-    const PlannerSpec* p = find_planner(name);
-    if (p == nullptr) {
-      std::string known;
-      for (const auto& q : planner_registry()) known += (known.empty() ? "" : ", ") + std::string(q.name);
-      throw ConfigError("--planners " + name + ": unknown planner (known: " + known + ")");
-    }
-    planners.push_back(p);
-  }
+  for (const auto& s : specs) planners.push_back(&s);
   if (planners.empty()) throw ConfigError("--planners: needs at least one planner");
 
   // Load and validate everything before the first episode runs.

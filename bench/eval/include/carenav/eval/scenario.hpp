@@ -15,6 +15,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -46,11 +47,17 @@ std::vector<std::filesystem::path> missing_requirements(const Scenario& s, const
 struct PlannerSpec {
   std::string_view name;
   bool needs_people = false;
+  /// planner.collision_probability.<key> = value, from a spec "pa:policy=step:unexplored=off".
+  std::vector<std::pair<std::string, std::string>> options;
 };
 /// Every planner the suite knows: the planning module's registry (planner.variant).
 std::span<const PlannerSpec> planner_registry();
 /// nullptr if unknown.
 const PlannerSpec* find_planner(std::string_view name);
+/// A planner with options: "name[:key=value]..." (on/off mean true/false), e.g.
+/// "pa-beta:beta=1.59"; the keys are checked when the episode's config loads.
+/// ConfigError naming the spec for an unknown planner or a malformed option.
+PlannerSpec parse_planner(std::string_view spec);
 
 /// How one episode's configuration is made.
 struct EpisodeSpec {
