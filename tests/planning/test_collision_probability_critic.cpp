@@ -56,6 +56,9 @@ struct Fixture {
   }
   int run() {
     std::fill(batch.valid.begin(), batch.valid.end(), std::uint8_t{1});
+    // set_arc leaves the clearance infinite; the planner's rollout measures it, and the
+    // static model skips trajectories whose clearance no sigma point can bridge.
+    std::fill(batch.min_clearance.begin(), batch.min_clearance.end(), 0.0);
     return critic.reject(batch, ctx, batch.valid);
   }
   double risk(int i) const { return critic.risk()[static_cast<std::size_t>(i)]; }

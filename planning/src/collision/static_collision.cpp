@@ -90,9 +90,26 @@ bool StaticCollisionModel::hits(double x, double y, double yaw, const ObstacleVi
 void StaticCollisionModel::accumulate(const TrajectoryBatch& b, const Pose2& start, const PoseCovariance& P0,
                                       const ObstacleView& obs, const estimation::LocalCostmap& costmap,
                                       std::span<double> p_step) {
+  // The planner shrinks the radius it checks when the robot already starts too
+  // close (its escape rule): then the batch's clearances say nothing about ours.
+  const bool clearances_usable =
+      std::min(obs.costmap_distance(start.x, start.y), obs.static_distance(start.x, start.y)) >= inscribed_;
   for (int i = 0; i < b.count; ++i) {
-    if (!b.valid[static_cast<std::size_t>(i)]) continue;
+    if (!b.valid[static_cast<std::size_t>(i)] || b.steps <= 0) continue;
     const double v = std::abs(b.v[static_cast<std::size_t>(i)]);
+    {
+      // Exact skip: distances are 1-Lipschitz, so no sigma point (at most √(n + κ)
+      // σ_max from the centre, the covariance largest at the last step) can reach
+      // an obstacle when the trajectory's clearance exceeds that reach.
+      const std::size_t e = b.last(i);
+      const Eigen::Matrix2d S =
+          robot_position_covariance(P0, b.x[e] - start.x, b.y[e] - start.y, v * b.steps * b.dt, robot_);
+      const double sp = std::sqrt(std::max(0.0, 0.5 * (S(0, 0) + S(1, 1)) + std::hypot(0.5 * (S(0, 0) - S(1, 1)), S(0, 1))));
+      const double reach = disc_ ? 1.7320508075688772 * sp
+                                 : 2.0 * sp + circumscribed_ * 2.0 * std::sqrt(std::max(P0(2, 2), 0.0)) +
+                                       (circumscribed_ - inscribed_);
+      if (clearances_usable && b.min_clearance[static_cast<std::size_t>(i)] > reach + obs.cell_margin()) continue;
+    }
     for (int k = 0; k < b.steps; ++k) {
       const std::size_t ik = b.at(i, k);
       const double x = b.x[ik], y = b.y[ik], yaw = b.yaw[ik];

@@ -29,7 +29,9 @@ class StaticCollisionModel {
 
   /// For every valid trajectory i of `b` and step k: folds the static collision
   /// probability into p_step[i·steps + k] as 1 − (1 − p)(1 − P_static). `P0`: the
-  /// start pose covariance (positive semi-definite). Real-time safe.
+  /// start pose covariance (positive semi-definite). Trajectories whose
+  /// b.min_clearance (the planner's rollout) exceeds every sigma point's reach are
+  /// skipped exactly (distance fields are 1-Lipschitz). Real-time safe.
   void accumulate(const TrajectoryBatch& b, const Pose2& start, const PoseCovariance& P0, const ObstacleView& obs,
                   const estimation::LocalCostmap& costmap, std::span<double> p_step);
 
