@@ -125,8 +125,18 @@ TEST_F(ConfigErrors, PerceptionKeysAreValidated) {
 }
 
 TEST_F(ConfigErrors, UnknownPlannerVariantListsTheKnownOnes) {
-  const auto m = error_of(std::string(kValid) + "planner: {variant: pa}\n");
-  expect_contains(m, "planner.variant = pa: must be one of: gdwa, gdwa-mo");
+  const auto m = error_of(std::string(kValid) + "planner: {variant: pb}\n");
+  expect_contains(m, "planner.variant = pb: must be one of: gdwa, gdwa-mo, pa, pa-beta");
+}
+
+TEST_F(ConfigErrors, CollisionProbabilityKeysAreValidated) {
+  const auto m = error_of(std::string(kValid) +
+                          "planner: {collision_probability: {policy: sometimes, reject_above: 0, beta: -1}}\n");
+  expect_contains(m, "planner.collision_probability.policy = sometimes: must be trajectory or step");
+  expect_contains(m, "planner.collision_probability.reject_above = 0: must be in (0, 1]");
+  expect_contains(m, "planner.collision_probability.beta = -1: must be finite and >= 0 (1/s)");
+  expect_contains(error_of(std::string(kValid) + "planner: {collision_probability: {polcy: step}}\n"),
+                  "planner.collision_probability.polcy");
 }
 
 TEST_F(ConfigErrors, GdwaMoNeedsOraclePerceptionUntilTheTrackerLands) {
