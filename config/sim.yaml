@@ -58,12 +58,12 @@ planner:
   variant: gdwa            # gdwa | gdwa-mo (also avoids people predicted at constant velocity) | pa (collision probability,
                            # β marginalised) | pa-beta (fixed β); people-aware variants need perception.mode: oracle
   # collision_probability:  # pa / pa-beta (README: planner.collision_probability), defaults:
-  #   policy: trajectory    # trajectory: 1 − Π(1 − P_k) | step: discounted Σ γ^k P_k
+  #   policy: step          # step: discounted Σ γ^k P_k | trajectory: 1 − Π(1 − P_k)
   #   unexplored: true      # add the probability at the earliest contact beyond the horizon
   #   static_obstacles: true
-  #   weight: 4.0
-  #   step_discount: 0.95
-  #   reject_above: 0.2     # riskier candidates are rejected; if all are, the least risky one (status min_risk)
+  #   weight: 2.0
+  #   step_discount: 0.9
+  #   reject_above: 0.5     # riskier candidates are rejected; if all are, the least risky one (status min_risk)
   #   beta: 0.61            # 1/s, pa-beta only (thesis: 0.61 and 1.59)
 
 perception:                # where the planner's people come from

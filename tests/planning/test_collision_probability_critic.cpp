@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "carenav/planning/critics/collision_probability_critic.hpp"
@@ -87,7 +88,7 @@ TEST(CollisionProbabilityCritic, HeadOnPersonMakesDrivingStraightRiskiest) {
     Fixture f(c);
     f.add(4.5, 5.0, -1.0, 0.0);
     EXPECT_EQ(f.run(), 0);
-    EXPECT_GT(f.risk(0), 0.5) << policy;
+    EXPECT_GT(f.risk(0), std::string(policy) == "step" ? 0.2 : 0.5) << policy;
     EXPECT_LT(f.risk(1), f.risk(0)) << policy;
     EXPECT_LT(f.risk(2), f.risk(0)) << policy;
     std::vector<double> cost(4, -1.0);
@@ -102,6 +103,7 @@ TEST(CollisionProbabilityCritic, StepPolicyDiscountsLateContact) {
   CollisionProbabilityConfig t, s;
   t.reject_above = s.reject_above = 1.0;
   t.unexplored = s.unexplored = false;
+  t.policy = "trajectory";
   s.policy = "step";
   s.step_discount = 0.8;
   Fixture ft(t), fs(s);
@@ -115,6 +117,7 @@ TEST(CollisionProbabilityCritic, StepPolicyDiscountsLateContact) {
 TEST(CollisionProbabilityCritic, UnexploredTimesAddRiskBeyondTheHorizon) {
   CollisionProbabilityConfig on, off;
   on.reject_above = off.reject_above = 1.0;
+  on.policy = off.policy = "trajectory";  // the step policy discounts beyond-horizon risk by γ^N
   off.unexplored = false;
   Fixture a(on), b(off);
   for (Fixture* f : {&a, &b}) f->add(4.6, 5.0, 0.0, 0.0);  // just beyond the straight 2.4 m

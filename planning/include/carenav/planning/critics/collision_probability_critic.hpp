@@ -24,12 +24,13 @@ namespace carenav::planning {
 
 /// planner.collision_probability.*
 struct CollisionProbabilityConfig {
-  std::string policy = "trajectory";  ///< trajectory | step
+  // Defaults: the best setting of the ones tried in the scenario suite (README).
+  std::string policy = "step";        ///< trajectory | step
   bool unexplored = true;             ///< add the probability at the earliest contact beyond the horizon
   bool static_obstacles = true;       ///< fold in the static obstacles' probability (sigma points)
-  double weight = 4.0;                ///< critic weight (the other critics are about [0, 1])
-  double step_discount = 0.95;        ///< γ per step of the step policy
-  double reject_above = 0.2;          ///< candidates with a higher risk are rejected (1: never)
+  double weight = 2.0;                ///< critic weight (the other critics are about [0, 1])
+  double step_discount = 0.9;         ///< γ per step of the step policy
+  double reject_above = 0.5;          ///< candidates with a higher risk are rejected (1: never)
   double beta = 0.61;                 ///< 1/s, β of the fixed-β variant (pa-beta)
   double max_age_s = 1.0;             ///< s: people's estimates older than this are ignored
   double max_pose_sigma_xy = 0.5;     ///< m: the localisation covariance is capped here (lost fix: not the planner's job)
