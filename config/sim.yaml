@@ -64,7 +64,16 @@ estimation:
 planner:
   global: {lookahead: 1.5, clearance_distance: 0.8, clearance_weight: 2.0, blocked_cycles_to_replan: 10}
   dwa: {nv: 15, nw: 21, horizon_s: 3.0, dt_s: 0.1, v_max: 0.8, w_max: 1.2, acc_v: 0.8, acc_w: 2.0}
-  variant: gdwa            # gdwa | gdwa-mo (also avoids people predicted at constant velocity)
+  variant: gdwa            # gdwa | gdwa-mo (also avoids people predicted at constant velocity) | pa (collision probability,
+                           # β marginalised) | pa-beta (fixed β); people from perception (tracker or oracle)
+  # collision_probability:  # pa / pa-beta (README: planner.collision_probability), defaults:
+  #   policy: step          # step: discounted Σ γ^k P_k | trajectory: 1 − Π(1 − P_k)
+  #   unexplored: true      # add the probability at the earliest contact beyond the horizon
+  #   static_obstacles: true
+  #   weight: 2.0
+  #   step_discount: 0.9
+  #   reject_above: 0.5     # riskier candidates are rejected; if all are, the least risky one (status min_risk)
+  #   beta: 0.61            # 1/s, pa-beta only (thesis: 0.61 and 1.59)
 
 perception:                # where the planner's people come from
   mode: pipeline           # pipeline: the estimation stack; people from the laser tracker (estimation.people_tracker)
