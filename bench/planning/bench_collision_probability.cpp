@@ -57,7 +57,7 @@ void BM_PeopleCollisionCycle(benchmark::State& state) {
   state.counters["integrals"] = static_cast<double>(m.last_integrals());
   state.counters["quadratures"] = static_cast<double>(m.last_quadratures());
 }
-BENCHMARK(BM_PeopleCollisionCycle)->ArgsProduct({{0, 10, 30, 60, 100}, {1}})->Args({30, 100})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PeopleCollisionCycle)->ArgsProduct({{0, 10, 30, 60, 100}, {1}})->Args({30, 10})->Args({30, 100})->Unit(benchmark::kMillisecond);
 
 void BM_GaussianDisc(benchmark::State& state) {
   const double sigma = static_cast<double>(state.range(0)) / 100.0;

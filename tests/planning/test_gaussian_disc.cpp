@@ -123,6 +123,52 @@ TEST(GaussianDisc, SeriesMatchesMonteCarloAtItsLowerLimit) {
   }
 }
 
+TEST(GaussianDisc, RealTimeRuleMatchesReferenceOverTheNarrowRegime) {
+  // The hot path's 6-point rule with a one-exponential CDF against the 10-point
+  // reference rule (~1e-10), over the whole quadrature regime σ_min < 1.1 R:
+  // σ_min from 0.5 % of R to the switch, anisotropy 1 to 200, every angle,
+  // means from the centre to 7σ beyond the rim.
+  int cases = 0;
+  double worst = 0.0;
+  for (double radius : {0.3, 0.65, 1.0}) {
+    for (double f_min : {0.005, 0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 0.9, 1.0999}) {
+      for (double aniso : {1.0, 1.3, 2.0, 4.0, 10.0, 40.0, 200.0}) {
+        const double s_min = f_min * radius, s_max = s_min * aniso;
+        for (double angle : {0.0, 0.37, 1.1}) {
+          for (double dist : {0.0, 0.3, 0.7, 0.95, 1.0, 1.05, 1.3, 2.0}) {
+            for (double dir : {0.0, 0.8, 1.9}) {
+              const Eigen::Vector2d mean = radius * dist * Eigen::Vector2d(std::cos(dir), std::sin(dir)) +
+                                           0.5 * s_max * Eigen::Vector2d(std::cos(dir), std::sin(dir));
+              const Eigen::Matrix2d cov = covariance(s_max, 1.0 / aniso, angle);
+              const double p = gaussian_disc_probability(mean, cov, radius);
+              const double ref = gaussian_disc_probability_reference(mean, cov, radius);
+              EXPECT_NEAR(p, ref, 2e-5) << "radius " << radius << " sigma_min " << s_min << " aniso " << aniso
+                                        << " angle " << angle << " mean (" << mean.transpose() << ")";
+              worst = std::max(worst, std::abs(p - ref));
+              ++cases;
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cases, 3 * 10 * 7 * 3 * 8 * 3);
+  std::printf("worst |P_fast - P_reference| over %d cases: %.2e\n", cases, worst);
+}
+
+TEST(GaussianDisc, ReferenceRuleMatchesMonteCarlo) {
+  // The reference the real-time rule is checked against is itself checked.
+  constexpr std::uint32_t kSamples = 1u << 18;
+  for (double ratio : {1.0, 0.3}) {
+    for (double d : {0.0, 0.5, 0.8}) {
+      const Eigen::Matrix2d cov = covariance(0.25, ratio, 0.6);
+      const Eigen::Vector2d mean(d, 0.2 * d);
+      EXPECT_NEAR(gaussian_disc_probability_reference(mean, cov, 0.6), monte_carlo(mean, cov, 0.6, kSamples), 1e-3)
+          << "ratio " << ratio << " distance " << d;
+    }
+  }
+}
+
 TEST(GaussianDisc, InvariantUnderRotationAndReflection) {
   const Eigen::Matrix2d cov = covariance(0.25, 0.4, 0.3);
   const Eigen::Vector2d mean(0.4, -0.2);

@@ -8,27 +8,54 @@
 namespace carenav::planning {
 namespace {
 
-// 10-point Gauss–Legendre nodes and weights on [−1, 1] (positive half).
-constexpr std::array<double, 5> kNode{0.1488743389816312, 0.4333953941292472, 0.6794095682990244,
-                                      0.8650633666889845, 0.9739065285171717};
-constexpr std::array<double, 5> kWeight{0.2955242247147529, 0.2692667193099963, 0.2190863625159820,
-                                        0.1494513491505806, 0.0666713443086881};
-constexpr double kTail = 7.0;          // σ beyond which the mass is < 3e-12
+constexpr double kTail = 7.0;  // σ beyond which the mass is < 3e-12
 
-double normal_cdf(double z) { return 0.5 * std::erfc(-z * (0.5 * std::numbers::sqrt2)); }
+/// The reference rule: 10-point Gauss–Legendre (positive half of the nodes on
+/// [−1, 1]) on panels of ≤ 4σ, the library erfc: ~1e-10.
+struct PreciseRule {
+  static constexpr std::array<double, 5> kNode{0.1488743389816312, 0.4333953941292472, 0.6794095682990244,
+                                               0.8650633666889845, 0.9739065285171717};
+  static constexpr std::array<double, 5> kWeight{0.2955242247147529, 0.2692667193099963, 0.2190863625159820,
+                                                 0.1494513491505806, 0.0666713443086881};
+  static constexpr double kPanelSigmas = 4.0;
+  static constexpr double kMaxPanel = 4.0;  // rad: no cap
+  static double cdf(double z) { return 0.5 * std::erfc(-z * (0.5 * std::numbers::sqrt2)); }
+};
 
+/// The real-time rule: 6-point Gauss–Legendre on the same panels and a
+/// one-exponential normal CDF (Abramowitz–Stegun 7.1.26, |error| ≤ 1.5e-7 on
+/// erf, so ≤ 1.5e-7 on the chord probability and on the integral, whose
+/// weights sum to ≤ 1). The node count is set by the tests against the
+/// reference rule over the whole narrow regime.
+struct FastRule {
+  static constexpr std::array<double, 3> kNode{0.2386191860831969, 0.6612093864662645, 0.9324695142031521};
+  static constexpr std::array<double, 3> kWeight{0.4679139345726910, 0.3607615730481386, 0.1713244923791704};
+  static constexpr double kPanelSigmas = 4.0;
+  static constexpr double kMaxPanel = 1.0;  // rad: the cos θ and chord factors need panels too
+  static double cdf(double z) {
+    const double x = std::abs(z) * (0.5 * std::numbers::sqrt2);
+    const double t = 1.0 / (1.0 + 0.3275911 * x);
+    const double poly =
+        t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
+    const double half_erfc = 0.5 * poly * std::exp(-x * x);
+    return z >= 0.0 ? 1.0 - half_erfc : half_erfc;
+  }
+};
+
+template <class Rule>
 struct Integrand {
   double R, ma, sa, mb, sb;
   // The chord probability along the wide axis at half-length h.
-  double chord(double h) const { return normal_cdf((h - mb) / sb) - normal_cdf((-h - mb) / sb); }
-  double operator()(double theta) const {
-    const double c = std::cos(theta);
-    const double z = (R * std::sin(theta) - ma) / sa;
+  double chord(double h) const { return Rule::cdf((h - mb) / sb) - Rule::cdf((-h - mb) / sb); }
+  /// The integrand at θ, given sin θ and cos θ.
+  double operator()(double s, double c) const {
+    const double z = (R * s - ma) / sa;
     const double pdf = std::exp(-0.5 * z * z) / (sa * std::sqrt(2.0 * std::numbers::pi));
     return pdf * chord(R * c) * R * c;
   }
 };
 
+template <class Rule>
 class Breakpoints {
  public:
   /// `max_panel` (rad): wider sub-intervals are split, so no panel spans many
@@ -41,8 +68,6 @@ class Breakpoints {
   void add(double t) {
     if (t > lo_ && t < hi_ && n_ < v_.size()) v_[n_++] = t;
   }
-  /// Breakpoint from a point x on the narrow axis.
-  void add_x(double x, double R) { add(std::asin(std::clamp(x / R, -1.0, 1.0))); }
   /// Breakpoints ±acos(h / R) for a chord half-length h.
   void add_h(double h, double R) {
     if (h <= 0.0 || h >= R) return;
@@ -50,36 +75,44 @@ class Breakpoints {
     add(t);
     add(-t);
   }
-  double integrate(const Integrand& f) {
+  double integrate(const Integrand<Rule>& f) {
     std::sort(v_.begin(), v_.begin() + static_cast<std::ptrdiff_t>(n_));
+    constexpr std::size_t kHalf = Rule::kNode.size();
     double sum = 0.0;
     for (std::size_t i = 0; i + 1 < n_; ++i) {
       const double a = v_[i], b = v_[i + 1];
       if (b <= a) continue;
       const int pieces = std::max(1, static_cast<int>(std::ceil((b - a) / max_panel_)));
-      const double w = (b - a) / pieces;
-      for (int k = 0; k < pieces; ++k) sum += panel(f, a + k * w, a + (k + 1) * w);
+      const double w = (b - a) / pieces, half = 0.5 * w;
+      // sin/cos of the node offsets, shared by the equal panels of this
+      // interval; each panel needs only its midpoint's (angle addition).
+      std::array<double, kHalf> so{}, co{};
+      for (std::size_t q = 0; q < kHalf; ++q) {
+        so[q] = std::sin(half * Rule::kNode[q]);
+        co[q] = std::cos(half * Rule::kNode[q]);
+      }
+      for (int k = 0; k < pieces; ++k) {
+        const double mid = a + (k + 0.5) * w;
+        const double sm = std::sin(mid), cm = std::cos(mid);
+        double s = 0.0;
+        for (std::size_t q = 0; q < kHalf; ++q) {
+          const double ds = cm * so[q], dc = sm * so[q];
+          s += Rule::kWeight[q] * (f(sm * co[q] - ds, cm * co[q] + dc) + f(sm * co[q] + ds, cm * co[q] - dc));
+        }
+        sum += s * half;
+      }
     }
     return sum;
   }
 
  private:
-  static double panel(const Integrand& f, double a, double b) {
-    const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
-    double s = 0.0;
-    for (std::size_t i = 0; i < kNode.size(); ++i) {
-      s += kWeight[i] * (f(mid - half * kNode[i]) + f(mid + half * kNode[i]));
-    }
-    return s * half;
-  }
   std::array<double, 24> v_{};
   std::size_t n_ = 0;
   double lo_, hi_, max_panel_;
 };
 
-}  // namespace
-
-double gaussian_disc_probability(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov, double radius) {
+template <class Rule>
+double disc_probability(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov, double radius) {
   if (!(radius > 0.0) || !std::isfinite(radius) || !mean.allFinite()) return 0.0;
   // Eigen-decomposition of the symmetric part, in closed form.
   const double a = cov(0, 0), c = cov(1, 1), b = 0.5 * (cov(0, 1) + cov(1, 0));
@@ -108,7 +141,8 @@ double gaussian_disc_probability(const Eigen::Vector2d& mean, const Eigen::Matri
   if (sb <= tiny) return rho < R ? 1.0 : (rho == R ? 0.5 : 0.0);
   if (sa <= tiny) {
     if (std::abs(ma) >= R) return 0.0;
-    const Integrand f{R, ma, 1.0, mb, sb};
+    // One chord, no quadrature: the library erfc costs nothing here.
+    const Integrand<PreciseRule> f{R, ma, 1.0, mb, sb};
     return f.chord(std::sqrt(R * R - ma * ma));
   }
 
@@ -121,14 +155,14 @@ double gaussian_disc_probability(const Eigen::Vector2d& mean, const Eigen::Matri
 
   const double xlo = std::max(-R, ma - kTail * sa), xhi = std::min(R, ma + kTail * sa);
   if (xhi <= xlo) return 0.0;
-  const Integrand f{R, ma, sa, mb, sb};
-  // The narrow Gaussian is at least sa / R wide in θ; ten nodes integrate a
-  // Gaussian over a panel of 4 widths to ~1e-10.
-  const double max_panel = 4.0 * sa / R;
-  Breakpoints bp(std::asin(std::clamp(xlo / R, -1.0, 1.0)), std::asin(std::clamp(xhi / R, -1.0, 1.0)), max_panel);
-  // Panels of at most 4σa/R resolve the narrow Gaussian everywhere in the window;
-  // the chord CDF's steps get breakpoints of their own only where they are
-  // much narrower than a panel (near the poles, θ* → 0).
+  const Integrand<Rule> f{R, ma, sa, mb, sb};
+  // The narrow Gaussian is at least sa / R wide in θ; panels of a few widths.
+  const double max_panel = std::min(Rule::kPanelSigmas * sa / R, Rule::kMaxPanel);
+  Breakpoints<Rule> bp(std::asin(std::clamp(xlo / R, -1.0, 1.0)), std::asin(std::clamp(xhi / R, -1.0, 1.0)),
+                       max_panel);
+  // Panels of at most a few σa/R resolve the narrow Gaussian everywhere in the
+  // window; the chord CDF's steps get breakpoints of their own only where they
+  // are much narrower than a panel (near the poles, θ* → 0).
   const double window = bp.width();
   const double amb = std::abs(mb);
   if (amb < R + 5.0 * sb) {
@@ -140,6 +174,16 @@ double gaussian_disc_probability(const Eigen::Vector2d& mean, const Eigen::Matri
     }
   }
   return std::clamp(bp.integrate(f), 0.0, 1.0);
+}
+
+}  // namespace
+
+double gaussian_disc_probability(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov, double radius) {
+  return disc_probability<FastRule>(mean, cov, radius);
+}
+
+double gaussian_disc_probability_reference(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov, double radius) {
+  return disc_probability<PreciseRule>(mean, cov, radius);
 }
 
 }  // namespace carenav::planning

@@ -29,6 +29,11 @@ namespace carenav::planning {
 /// Real-time safe (no allocation).
 double gaussian_disc_probability(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov, double radius);
 
+/// The same integral with a 10-point rule and the library erfc (~1e-10): the
+/// reference the real-time rule above is tested against; not for the hot path
+/// (about twice the cost).
+double gaussian_disc_probability_reference(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov, double radius);
+
 /// σ_min / radius from which gaussian_disc_series is used (error ≤ 1e-4 there,
 /// measured against the quadrature over random means and anisotropies).
 inline constexpr double kDiscSeriesSigma = 1.1;
