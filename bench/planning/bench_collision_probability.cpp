@@ -56,6 +56,7 @@ void BM_PeopleCollisionCycle(benchmark::State& state) {
   }
   state.counters["integrals"] = static_cast<double>(m.last_integrals());
   state.counters["quadratures"] = static_cast<double>(m.last_quadratures());
+  state.counters["table"] = static_cast<double>(m.last_table_lookups());
 }
 BENCHMARK(BM_PeopleCollisionCycle)->ArgsProduct({{0, 10, 30, 60, 100}, {1}})->Args({30, 10})->Args({30, 100})->Unit(benchmark::kMillisecond);
 

@@ -156,6 +156,63 @@ TEST(GaussianDisc, RealTimeRuleMatchesReferenceOverTheNarrowRegime) {
   std::printf("worst |P_fast - P_reference| over %d cases: %.2e\n", cases, worst);
 }
 
+TEST(GaussianDisc, TableMatchesReferenceOverItsRegime) {
+  // DiscMassTable over its whole regime: σ_min from kSMin·R to the series'
+  // switch, λ_max/λ_min from 1 to 1 + kMaxExcess, every angle, means from the
+  // centre to 8σ beyond the rim. Outside it, it must refuse (−1).
+  const DiscMassTable& table = DiscMassTable::instance();
+  int cases = 0;
+  double worst = 0.0;
+  for (double radius : {0.3, 0.65, 1.0}) {
+    for (double f_min : {1.001 * DiscMassTable::kSMin, 0.06, 0.08, 0.1, 0.17, 0.25, 0.35, 0.5, 0.7, 0.9, 1.0999}) {
+      for (double ratio2 : {1.0, 1.1, 1.5, 2.0, 2.5, 1.0 + 0.999 * DiscMassTable::kMaxExcess}) {
+        const double s_min = f_min * radius, s_max = s_min * std::sqrt(ratio2);
+        for (double angle : {0.0, 0.37, 1.1}) {
+          for (double dist : {0.0, 0.3, 0.7, 0.95, 1.0, 1.05, 1.3, 2.0}) {
+            for (double dir : {0.0, 0.8, 1.9}) {
+              for (double beyond : {0.0, 0.5, 2.0}) {
+                const Eigen::Vector2d u(std::cos(dir), std::sin(dir));
+                const Eigen::Vector2d mean = radius * dist * u + beyond * s_max * u;
+                const Eigen::Matrix2d cov = covariance(s_max, s_min / s_max, angle);
+                const double p = table.probability(mean.x(), mean.y(), cov(0, 0), cov(0, 1), cov(1, 1), radius);
+                const double ref = gaussian_disc_probability_reference(mean, cov, radius);
+                ASSERT_GE(p, 0.0) << "refused inside its regime: radius " << radius << " sigma_min " << s_min;
+                EXPECT_NEAR(p, ref, 1.5e-4) << "radius " << radius << " sigma_min " << s_min << " ratio² " << ratio2
+                                          << " angle " << angle << " mean (" << mean.transpose() << ")";
+                worst = std::max(worst, std::abs(p - ref));
+                ++cases;
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cases, 3 * 11 * 6 * 3 * 8 * 3 * 3);
+  std::printf("worst |P_table - P_reference| over %d cases: %.2e\n", cases, worst);
+  // Outside: too narrow, too wide (the series' regime), too anisotropic, degenerate.
+  const double R = 0.5;
+  const double narrow = 0.5 * DiscMassTable::kSMin * R, wide = 1.2 * R;
+  EXPECT_EQ(table.probability(0.3, 0.0, narrow * narrow, 0.0, narrow * narrow, R), -1.0);
+  EXPECT_EQ(table.probability(0.3, 0.0, wide * wide, 0.0, wide * wide, R), -1.0);
+  EXPECT_EQ(table.probability(0.3, 0.0, 0.01, 0.0, 0.01 * (1.0 + 1.01 * DiscMassTable::kMaxExcess), R), -1.0);
+  EXPECT_EQ(table.probability(0.3, 0.0, 0.01, 0.0, 0.0, R), -1.0);
+}
+
+TEST(GaussianDisc, TableMatchesMonteCarlo) {
+  constexpr std::uint32_t kSamples = 1u << 18;
+  const DiscMassTable& table = DiscMassTable::instance();
+  for (double ratio : {1.0, 0.8, 0.6}) {
+    for (double d : {0.0, 0.4, 0.65, 0.9}) {
+      const Eigen::Matrix2d cov = covariance(0.3, ratio, 0.9);
+      const Eigen::Vector2d mean(d, -0.3 * d);
+      EXPECT_NEAR(table.probability(mean.x(), mean.y(), cov(0, 0), cov(0, 1), cov(1, 1), 0.65),
+                  monte_carlo(mean, cov, 0.65, kSamples), 1e-3)
+          << "ratio " << ratio << " distance " << d;
+    }
+  }
+}
+
 TEST(GaussianDisc, ReferenceRuleMatchesMonteCarlo) {
   // The reference the real-time rule is checked against is itself checked.
   constexpr std::uint32_t kSamples = 1u << 18;

@@ -111,7 +111,7 @@ class Breakpoints {
   double lo_, hi_, max_panel_;
 };
 
-template <class Rule>
+template <class Rule, bool kSeries = true>
 double disc_probability(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov, double radius) {
   if (!(radius > 0.0) || !std::isfinite(radius) || !mean.allFinite()) return 0.0;
   // Eigen-decomposition of the symmetric part, in closed form.
@@ -146,7 +146,7 @@ double disc_probability(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov,
     return f.chord(std::sqrt(R * R - ma * ma));
   }
 
-  if (sa >= kDiscSeriesSigma * R) {
+  if (kSeries && sa >= kDiscSeriesSigma * R) {
     // Wide Gaussian: the series, with S⁻¹ from the eigen-decomposition.
     const double ia = 1.0 / l_minor, ib = 1.0 / l_major;
     const double a_inv = cs * cs * ib + sn * sn * ia, b_inv = cs * sn * (ib - ia), c_inv = sn * sn * ib + cs * cs * ia;
@@ -184,6 +184,104 @@ double gaussian_disc_probability(const Eigen::Vector2d& mean, const Eigen::Matri
 
 double gaussian_disc_probability_reference(const Eigen::Vector2d& mean, const Eigen::Matrix2d& cov, double radius) {
   return disc_probability<PreciseRule>(mean, cov, radius);
+}
+
+DiscMassTable::DiscMassTable() : v_(static_cast<std::size_t>(kNt * kNs), 0.0) {
+  for (int j = 0; j < kNs; ++j) {
+    const double s = j * kDs;  // σ / R
+    for (int i = 0; i < kNt; ++i) {
+      const double t = kT0 + i * kDt;  // (ρ − R) / σ
+      double p;
+      if (j == 0) {
+        p = PreciseRule::cdf(-t);  // σ ≪ R: the disc's rim is a straight line
+      } else {
+        // P is even in ρ: nodes at ρ < 0 (stencil margins) mirror.
+        const double rho = std::abs(t * s + 1.0);
+        p = disc_probability<PreciseRule, false>({rho, 0.0}, s * s * Eigen::Matrix2d::Identity(), 1.0);
+      }
+      v_[static_cast<std::size_t>(j * kNt + i)] = p;
+    }
+  }
+}
+
+const DiscMassTable& DiscMassTable::instance() {
+  static const DiscMassTable table;
+  return table;
+}
+
+namespace {
+/// Catmull–Rom weights at fraction f of the cell [1, 2] of a 4-node stencil.
+inline void catmull_rom(double f, double* w) {
+  const double f2 = f * f, f3 = f2 * f;
+  w[0] = 0.5 * (-f3 + 2.0 * f2 - f);
+  w[1] = 0.5 * (3.0 * f3 - 5.0 * f2 + 2.0);
+  w[2] = 0.5 * (-3.0 * f3 + 4.0 * f2 + f);
+  w[3] = 0.5 * (f3 - f2);
+}
+
+// Gauss–Hermite for E[f(Z)], Z ~ N(0, 1): positive nodes; f(±z) share a weight.
+constexpr std::array<double, 5> kGhNode{0.4849357075154976, 1.4659890943911582, 2.4843258416389546,
+                                        3.5818234835519269, 4.8594628283323127};
+constexpr std::array<double, 5> kGhWeight{3.4464233493201901e-01, 1.3548370298026780e-01, 1.9111580500770307e-02,
+                                          7.5807093431221907e-04, 4.3106526307182759e-06};
+}  // namespace
+
+double DiscMassTable::lookup(double t, const Column& c) const {
+  if (t >= kTMax) return 0.0;
+  if (t <= -kTMax) return 1.0;
+  const double ft = (t - kT0) * (1.0 / kDt);
+  const int i = static_cast<int>(ft);
+  double wt[4];
+  catmull_rom(ft - i, wt);
+  double p = 0.0;
+  for (int b = 0; b < 4; ++b) {
+    const double* row = v_.data() + static_cast<std::ptrdiff_t>((c.j - 1 + b) * kNt + i - 1);
+    p += c.w[b] * (wt[0] * row[0] + wt[1] * row[1] + wt[2] * row[2] + wt[3] * row[3]);
+  }
+  return p;
+}
+
+DiscMassTable::Column DiscMassTable::column(double sigma, double R) {
+  Column c;
+  const double fs = sigma / R * (1.0 / kDs);
+  c.j = static_cast<int>(fs);
+  catmull_rom(fs - c.j, c.w);
+  return c;
+}
+
+double DiscMassTable::isotropic(double rho, double sigma, double R) const {
+  return lookup((rho - R) / sigma, column(sigma, R));
+}
+
+double DiscMassTable::probability(double mx, double my, double sxx, double sxy, double syy, double R) const {
+  const double mid = 0.5 * (sxx + syy), rad = std::hypot(0.5 * (sxx - syy), sxy);
+  const double l_min = mid - rad, l_max = mid + rad;
+  if (!(l_min > 0.0) || !(R > 0.0)) return -1.0;
+  const double sigma = std::sqrt(l_min);
+  if (!(sigma >= kSMin * R && sigma < kDiscSeriesSigma * R)) return -1.0;
+  const double excess = l_max - l_min;  // along the major axis u
+  if (!(excess <= kMaxExcess * l_min)) return -1.0;
+  if (excess <= 1e-12 * l_min) return std::clamp(isotropic(std::sqrt(mx * mx + my * my), sigma, R), 0.0, 1.0);
+  // Major eigenvector from the better-conditioned row of S − λ_max I.
+  double ux = sxy, uy = l_max - sxx;
+  if (std::abs(l_max - syy) > std::abs(uy)) {
+    ux = l_max - syy;
+    uy = sxy;
+  }
+  const double n = 1.0 / std::hypot(ux, uy), se = std::sqrt(excess);
+  ux *= n * se;
+  uy *= n * se;
+  // d = x + e·u, x ~ N(μ, λ_min I), e ~ N(0, excess): the isotropic mass averaged
+  // over e; σ, hence the table column, is the same for every node.
+  const Column c = column(sigma, R);
+  const double inv = 1.0 / sigma;
+  double p = 0.0;
+  for (std::size_t k = 0; k < kGhNode.size(); ++k) {
+    const double z = kGhNode[k];
+    const double ax = mx + z * ux, ay = my + z * uy, bx = mx - z * ux, by = my - z * uy;
+    p += kGhWeight[k] * (lookup((std::sqrt(ax * ax + ay * ay) - R) * inv, c) + lookup((std::sqrt(bx * bx + by * by) - R) * inv, c));
+  }
+  return std::clamp(p, 0.0, 1.0);
 }
 
 }  // namespace carenav::planning

@@ -66,6 +66,7 @@ PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int
   // Q(z) = negligible_probability: a Gaussian along any direction puts less mass
   // than that more than z σ beyond its mean.
   z_negligible_ = -boost::math::quantile(boost::math::normal_distribution<double>(), cfg_.negligible_probability);
+  table_ = &DiscMassTable::instance();
   state_.resize(static_cast<std::size_t>(max_people_));
   radius_.assign(static_cast<std::size_t>(max_people_), 0.0);
   beyond_.resize(static_cast<std::size_t>(std::ceil(cfg_.unexplored_max_s / kBeyondStep)) + 2);
@@ -158,6 +159,12 @@ double PeopleCollisionModel::pair_probability(double dx, double dy, double sxx, 
     const double det = sxx * syy - sxy * sxy, inv = 1.0 / det;
     return gaussian_disc_series(dx, dy, syy * inv, -sxy * inv, sxx * inv, std::sqrt(inv), R);
   }
+  // Intermediate σ/R, moderate anisotropy: the isotropic table plus Gauss–Hermite.
+  const double p = table_->probability(dx, dy, sxx, sxy, syy, R);
+  if (p >= 0.0) {
+    ++last_table_;
+    return p;
+  }
   ++last_quadratures_;
   Eigen::Matrix2d S;
   S << sxx, sxy, sxy, syy;
@@ -249,6 +256,7 @@ void PeopleCollisionModel::evaluate(const TrajectoryBatch& b, const Pose2& start
                                     std::span<double> p_beyond) {
   last_integrals_ = 0;
   last_quadratures_ = 0;
+  last_table_ = 0;
   PoseCovariance P0 = P0_in;
   if (!P0.allFinite()) P0 = PoseCovariance::Identity();  // no fix quality known: 1 m, 1 rad
   P0 = 0.5 * (P0 + P0.transpose()).eval();

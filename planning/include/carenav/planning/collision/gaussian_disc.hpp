@@ -7,6 +7,7 @@
 // hot path calls it directly, see people_collision.cpp).
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -61,5 +62,46 @@ inline double gaussian_disc_series(double mx, double my, double a, double b, dou
   const double mean_factor = 1.0 + R2 * (d / 8.0 + R2 * (h / 192.0 + R2 * g / 9216.0));
   return std::clamp(0.5 * R2 * inv_sqrt_det * std::exp(-0.5 * maha) * mean_factor, 0.0, 1.0);
 }
+
+/// The intermediate regime without quadrature. A table of the isotropic disc
+/// mass P(|d| < R), d ~ N((ρ, 0), σ² I) (1 − Marcum Q₁(ρ/σ, R/σ)), over t =
+/// (ρ − R)/σ ∈ [−8, 8] and s = σ/R ∈ [0, 1.1], bicubic (Catmull–Rom); an
+/// anisotropic S = λ_min I + (λ_max − λ_min) u uᵀ is the isotropic mass averaged
+/// over the excess along u by 10-point Gauss–Hermite. Valid for kSMin·R ≤ σ_min <
+/// kDiscSeriesSigma·R and λ_max ≤ (1 + kMaxExcess) λ_min; elsewhere
+/// probability() returns −1 and the caller integrates. Error ≤ 1.5e-4 over that
+/// regime (tests, against gaussian_disc_probability_reference: worst 1.0e-4, at
+/// the most anisotropic and narrowest corners).
+class DiscMassTable {
+ public:
+  static constexpr double kDt = 0.025, kTMax = 8.0, kT0 = -kTMax - 8 * kDt;
+  static constexpr int kNt = static_cast<int>(2.0 * (-kT0) / kDt + 1.5);
+  static constexpr double kDs = 0.0125;
+  static constexpr int kNs = static_cast<int>(kDiscSeriesSigma / kDs) + 4;
+  static constexpr double kSMin = 4 * kDs;  ///< narrower: the quadrature (cheap there, few panels)
+  static constexpr double kMaxExcess = 2.0;
+
+  /// Built once per process on first use (~0.1 s): call it at construction,
+  /// never first on the real-time path.
+  static const DiscMassTable& instance();
+
+  /// P(|d| < R), d ~ N((mx, my), [sxx sxy; sxy syy]), or −1 outside the regime.
+  /// Real-time safe.
+  double probability(double mx, double my, double sxx, double sxy, double syy, double R) const;
+  /// The isotropic mass at distance rho, standard deviation sigma (kSMin·R ≤
+  /// sigma < kDiscSeriesSigma·R).
+  double isotropic(double rho, double sigma, double R) const;
+
+ private:
+  /// The bicubic stencil along s = σ/R: first row and weights.
+  struct Column {
+    int j = 0;
+    double w[4] = {};
+  };
+  DiscMassTable();
+  static Column column(double sigma, double R);
+  double lookup(double t, const Column& c) const;
+  std::vector<double> v_;  ///< [s][t]
+};
 
 }  // namespace carenav::planning

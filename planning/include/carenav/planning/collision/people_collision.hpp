@@ -23,6 +23,7 @@
 #include "carenav/core/pose.hpp"
 #include "carenav/core/samples.hpp"
 #include "carenav/core/validation.hpp"
+#include "carenav/planning/collision/gaussian_disc.hpp"
 #include "carenav/planning/collision/robot_uncertainty.hpp"
 #include "carenav/planning/prediction/intention_model.hpp"
 #include "carenav/planning/trajectory_batch.hpp"
@@ -77,8 +78,10 @@ class PeopleCollisionModel {
   std::uint64_t repaired_people() const { return repaired_; }
   /// Disc masses evaluated in the last evaluate() (the rest were ruled out by the bound).
   std::uint64_t last_integrals() const { return last_integrals_; }
-  /// Of these, the ones that needed the quadrature (the rest used the series).
+  /// Of these, the ones that needed the quadrature (the rest used the series or the table).
   std::uint64_t last_quadratures() const { return last_quadratures_; }
+  /// Of last_integrals(), those taken from the isotropic table (DiscMassTable).
+  std::uint64_t last_table_lookups() const { return last_table_; }
 
  private:
   IntentionMoments moments_at(double t) const;
@@ -109,13 +112,14 @@ class PeopleCollisionModel {
   std::vector<double> px_, py_, rxx_, rxy_, ryy_, surv_;
   std::vector<double> box_;  ///< per step: x0, y0, x1, y1, σ_max of the robot
   double z_negligible_ = 0.0;  ///< the strip bound's z for negligible_probability
+  const DiscMassTable* table_ = nullptr;  ///< built at construction, not on the real-time path
   // Per person: the repaired state (for the unexplored times) and contact radius.
   std::vector<PersonState4> state_;
   std::vector<double> radius_;
   std::vector<IntentionMoments> beyond_;  ///< at T + n·kBeyondStep, T the horizon
   double time_offset_ = 0.0;
   int n_people_ = 0;
-  std::uint64_t skipped_ = 0, repaired_ = 0, last_integrals_ = 0, last_quadratures_ = 0;
+  std::uint64_t skipped_ = 0, repaired_ = 0, last_integrals_ = 0, last_quadratures_ = 0, last_table_ = 0;
 };
 
 }  // namespace carenav::planning
