@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "carenav/core/validation.hpp"
+#include "carenav/eval/tracking_cli.hpp"
 #include "carenav/eval/tracking_eval.hpp"
 
 namespace carenav::eval {
@@ -189,6 +190,49 @@ TEST_F(GeneratedRecording, TrackersFollowThePersonThroughTheFrames) {
       EXPECT_GT(t.people[0].recall(), 0.8);
       EXPECT_LT(t.totals.motp(), 0.1);
     }
+  }
+}
+
+// --scans: the halves of a recording score disjoint frames that add up to the whole,
+// and the tracker still runs over every scan (the second half starts with tracks).
+TEST_F(GeneratedRecording, ScoredSpansPartitionTheAnnotatedScans) {
+  const TrackingDataset d = load_tracking_dataset(dir_);
+  TrackingEvalOptions all, first, second;
+  all.trackers = first.trackers = second.trackers = {TrackerMode::kPhdLegs};
+  first.score_first = 0;
+  first.score_last = 59;
+  second.score_first = 60;
+  second.score_last = 119;
+  const TrackerRun wa = evaluate_tracking(d, read_tracking_config({}), all).trackers.at(0);
+  const TrackerRun w1 = evaluate_tracking(d, read_tracking_config({}), first).trackers.at(0);
+  const TrackerRun w2 = evaluate_tracking(d, read_tracking_config({}), second).trackers.at(0);
+  EXPECT_EQ(w1.frames.size(), 60u);
+  EXPECT_EQ(w2.frames.size(), 60u);
+  EXPECT_EQ(w1.frames.back().scan, 59u);
+  EXPECT_EQ(w2.frames.front().scan, 60u);
+  EXPECT_EQ(w1.scans, 120u);
+  EXPECT_EQ(w2.scans, 120u);
+  EXPECT_EQ(w1.totals.objects, 50u);  // annotations from scan 10 on
+  EXPECT_EQ(w2.totals.objects, 60u);
+  EXPECT_EQ(w1.totals.matches + w2.totals.matches, wa.totals.matches);
+  EXPECT_EQ(w1.totals.false_positives + w2.totals.false_positives, wa.totals.false_positives);
+  EXPECT_GT(w2.people.at(0).recall(), 0.9);  // tracked from the first scored scan on
+}
+
+TEST(TrackingCli, ScansOption) {
+  std::string e;
+  auto c = parse_tracking_args({"--scans", "133:270"}, "d", "c", e);
+  ASSERT_TRUE(c) << e;
+  EXPECT_EQ(c->options.score_first, 133u);
+  EXPECT_EQ(c->options.score_last, 270u);
+  c = parse_tracking_args({}, "d", "c", e);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->options.score_first, 0u);
+  EXPECT_EQ(c->options.score_last, static_cast<std::size_t>(-1));
+  for (const char* bad : {"270:133", "133", "a:b", "-1:5", "1:", ":4"}) {
+    e.clear();
+    EXPECT_FALSE(parse_tracking_args({"--scans", bad}, "d", "c", e)) << bad;
+    EXPECT_NE(e.find("--scans: needs FROM:TO"), std::string::npos) << bad << ": " << e;
   }
 }
 

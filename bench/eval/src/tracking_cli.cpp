@@ -1,6 +1,25 @@
 #include "carenav/eval/tracking_cli.hpp"
 
 namespace carenav::eval {
+namespace {
+
+bool parse_index(const std::string& s, std::size_t& out) {
+  if (s.empty() || s.size() > 12 || s.find_first_not_of("0123456789") != std::string::npos) return false;
+  out = static_cast<std::size_t>(std::stoull(s));
+  return true;
+}
+
+}  // namespace
+
+bool parse_scan_span(const std::string& s, std::size_t& first, std::size_t& last) {
+  const std::size_t colon = s.find(':');
+  if (colon == std::string::npos) return false;
+  std::size_t a = 0, b = 0;
+  if (!parse_index(s.substr(0, colon), a) || !parse_index(s.substr(colon + 1), b) || a > b) return false;
+  first = a;
+  last = b;
+  return true;
+}
 
 std::string tracking_usage() {
   return "usage: carenav-eval tracking [options]\n"
@@ -11,6 +30,8 @@ std::string tracking_usage() {
          "  --tracker NAME...   phd_legs_clusters, phd_legs, nn_kalman (default: all three)\n"
          "  --config FILE       tracker YAML for every data set (default: config/tracking/<data set>.yaml\n"
          "                      when it exists, else the built-in defaults)\n"
+         "  --scans FROM:TO     score only the annotated scans FROM..TO (0-based rows of scans.csv,\n"
+         "                      inclusive; the trackers still run over every scan), e.g. a held-out half\n"
          "  --out DIR           output folder (default out/tracking)\n"
          "  --quiet             no table on stdout\n"
          "  --help              this text\n"
@@ -65,6 +86,12 @@ std::optional<TrackingCommand> parse_tracking_args(const std::vector<std::string
         return std::nullopt;
       }
       c.config = args[++i];
+    } else if (a == "--scans") {
+      if (!more(i) || !parse_scan_span(args[i + 1], c.options.score_first, c.options.score_last)) {
+        error = "--scans: needs FROM:TO, two scan indices with FROM <= TO";
+        return std::nullopt;
+      }
+      ++i;
     } else if (a == "--out") {
       if (!more(i)) {
         error = "--out: needs a folder";

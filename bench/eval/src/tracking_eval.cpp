@@ -218,7 +218,7 @@ DatasetRun evaluate_tracking(const TrackingDataset& d, const TrackingConfigSet& 
         labels.insert(t.label);
         run.track_points.push_back({i, t.label, t.p.x(), t.p.y()});
       }
-      if (!annotated) continue;
+      if (!annotated || i < o.score_first || i > o.score_last) continue;
       // Score in the annotation (laser) frame at this scan.
       const Pose2 X_frame_laser = X_frame_base[i]->compose(X_base_laser);
       truth.clear();

@@ -166,7 +166,10 @@ std::string tracking_json(const std::vector<DatasetRun>& runs, const TrackingEva
                    {"ospa_c_m", {o.ospa_c[0], o.ospa_c[1]}},
                    {"ospa_p", o.ospa_p},
                    {"range_edges_m", o.range_edges},
-                   {"moving_fp_speed_m_s", o.moving_speed}};
+                   {"moving_fp_speed_m_s", o.moving_speed},
+                   {"scored_scans", o.score_last == static_cast<std::size_t>(-1) && o.score_first == 0
+                                        ? ordered_json("all")
+                                        : ordered_json({o.score_first, o.score_last})}};
   ordered_json ds = ordered_json::array();
   for (const auto& r : runs) {
     ordered_json d;
@@ -302,6 +305,9 @@ std::string tracking_markdown(const std::vector<DatasetRun>& runs, const Trackin
     s += std::to_string(r.scans) + " scans, " + std::to_string(r.annotated_scans) + " annotated, " +
          std::to_string(r.annotations) + " annotations of " + std::to_string(r.person_ids) + " people; tracking in " +
          r.frame + "; config " + (r.config.empty() ? std::string("defaults") : r.config.string()) + ".\n";
+    if (o.score_first != 0 || o.score_last != static_cast<std::size_t>(-1))
+      s += "- scored: annotated scans " + std::to_string(o.score_first) + " to " + std::to_string(o.score_last) +
+           " only\n";
     for (const auto& n : r.notes) s += "- " + n + "\n";
     bool any_one = false;
     for (const auto& t : r.trackers) any_one = any_one || t.people.size() == 1;

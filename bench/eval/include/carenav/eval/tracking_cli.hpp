@@ -25,6 +25,8 @@ std::optional<TrackingCommand> parse_tracking_args(const std::vector<std::string
                                                    const std::filesystem::path& default_data,
                                                    const std::filesystem::path& config_dir, std::string& error);
 std::string tracking_usage();
+/// "FROM:TO" (decimal scan indices, FROM <= TO) into first/last; false otherwise.
+bool parse_scan_span(const std::string& s, std::size_t& first, std::size_t& last);
 
 /// The tracker YAML for a data set: `explicit_config` if given, else
 /// `config_dir/<name>.yaml` if it exists, else empty (the defaults).

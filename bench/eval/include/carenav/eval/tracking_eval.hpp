@@ -47,6 +47,11 @@ struct TrackingEvalOptions {
   double ospa_p = 1.0;
   std::vector<double> range_edges = {3.0, 6.0, 10.0};  ///< m, rings [0,3) [3,6) [6,10) [10,inf)
   double moving_speed = 0.3;  ///< m/s, a false positive faster than this counts as "moving"
+  /// Scored scans (0-based rows of scans.csv, inclusive): the trackers run over
+  /// every scan, only annotated scans in [score_first, score_last] are scored
+  /// (a held-out half of a recording). The default scores all of them.
+  std::size_t score_first = 0;
+  std::size_t score_last = static_cast<std::size_t>(-1);
 };
 
 /// One annotated scan's scores for one tracker.
