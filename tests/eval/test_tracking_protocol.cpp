@@ -272,6 +272,27 @@ TEST_F(TrackingConfigFile, CommonKeysAndPerTrackerOverrides) {
   EXPECT_EQ(s.of(TrackerMode::kNnKalman).mode, TrackerMode::kNnKalman);
 }
 
+TEST_F(TrackingConfigFile, TuningKeysAreRead) {
+  std::ofstream(file_) << "confirm_distance: 0.4\ngrid_track_radius: 0.3\ngrid_skip_legs: true\n"
+                          "single_leg_birth_weight: 0.02\nphd:\n  velocity_decay_time: 1.5\n"
+                          "legs:\n  single_leg: true\n  single_leg_min_points: 5\n  single_leg_min_bulge: 0.004\n"
+                          "  single_leg_max_bulge: 0.07\n  single_leg_sigma: 0.2\n";
+  const TrackingConfigSet set = read_tracking_config(file_);
+  const auto& c = set.of(TrackerMode::kPhdLegsClusters);
+  EXPECT_DOUBLE_EQ(c.confirm_distance, 0.4);
+  EXPECT_DOUBLE_EQ(c.grid_track_radius, 0.3);
+  EXPECT_TRUE(c.grid_skip_legs);
+  EXPECT_DOUBLE_EQ(c.single_leg_birth_weight, 0.02);
+  EXPECT_DOUBLE_EQ(c.phd.velocity_decay_time, 1.5);
+  EXPECT_TRUE(c.legs.single_leg);
+  EXPECT_EQ(c.legs.single_leg_min_points, 5);
+  EXPECT_DOUBLE_EQ(c.legs.single_leg_min_bulge, 0.004);
+  EXPECT_DOUBLE_EQ(c.legs.single_leg_max_bulge, 0.07);
+  EXPECT_DOUBLE_EQ(c.legs.single_leg_sigma, 0.2);
+  EXPECT_NE(error("confirm_distance: -1\n").find("confirm_distance = -1"), std::string::npos)
+      << error("confirm_distance: -1\n");
+}
+
 TEST_F(TrackingConfigFile, BadKeysTypesAndValuesNameFileAndKey) {
   EXPECT_NE(error("phd:\n  clutter: 1\n").find(":2: phd.clutter: unknown key"), std::string::npos)
       << error("phd:\n  clutter: 1\n");

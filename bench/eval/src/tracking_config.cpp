@@ -22,6 +22,10 @@ std::map<std::string, Slot> slots(PeopleTrackerConfig& c) {
   s["occlusion_margin"] = &c.occlusion_margin;
   s["use_online_static_grid"] = &c.use_online_static_grid;
   s["legs_off_static_grid"] = &c.legs_off_static_grid;
+  s["single_leg_birth_weight"] = &c.single_leg_birth_weight;
+  s["confirm_distance"] = &c.confirm_distance;
+  s["grid_track_radius"] = &c.grid_track_radius;
+  s["grid_skip_legs"] = &c.grid_skip_legs;
   auto& l = c.legs;
   s["legs.jump_distance"] = &l.jump_distance;
   s["legs.jump_ratio"] = &l.jump_ratio;
@@ -39,6 +43,11 @@ std::map<std::string, Slot> slots(PeopleTrackerConfig& c) {
   s["legs.hidden_step_max"] = &l.hidden_step_max;
   s["legs.hidden_span_max"] = &l.hidden_span_max;
   s["legs.centre_offset"] = &l.centre_offset;
+  s["legs.single_leg"] = &l.single_leg;
+  s["legs.single_leg_min_points"] = &l.single_leg_min_points;
+  s["legs.single_leg_min_bulge"] = &l.single_leg_min_bulge;
+  s["legs.single_leg_max_bulge"] = &l.single_leg_max_bulge;
+  s["legs.single_leg_sigma"] = &l.single_leg_sigma;
   s["legs.sigma_along"] = &l.sigma_along;
   s["legs.sigma_across"] = &l.sigma_across;
   s["legs.max_detections"] = &l.max_detections;
@@ -69,6 +78,7 @@ std::map<std::string, Slot> slots(PeopleTrackerConfig& c) {
   s["phd.process_noise"] = &p.process_noise;
   s["phd.p_survival"] = &p.p_survival;
   s["phd.p_detect"] = &p.p_detect;
+  s["phd.velocity_decay_time"] = &p.velocity_decay_time;
   s["phd.clutter_intensity"] = &p.clutter_intensity;
   s["phd.birth_weight"] = &p.birth_weight;
   s["phd.birth_velocity_sigma"] = &p.birth_velocity_sigma;

@@ -39,6 +39,8 @@ void PhdConfig::validate(Validator& v) const {
           "must be > 0");
   v.check(std::isfinite(keep_threshold) && keep_threshold > 0.0 && keep_threshold <= extract_threshold,
           "keep_threshold", keep_threshold, "must be in (0, extract_threshold]");
+  v.check(std::isfinite(velocity_decay_time) && velocity_decay_time >= 0.0, "velocity_decay_time",
+          velocity_decay_time, "must be >= 0 (0: no decay)");
   v.check(std::isfinite(min_variance) && min_variance > 0.0, "min_variance", min_variance, "must be > 0");
   v.check(max_components >= 1 && max_components <= 16384, "max_components", max_components, "must be in [1, 16384]");
   v.check(max_measurements >= 1 && max_measurements <= 16384, "max_measurements", max_measurements,
@@ -100,6 +102,7 @@ bool GmPhdFilter::sanitise(PhdComponent& c) {
 
 void GmPhdFilter::predict(double dt) {
   const double ps = config_.p_survival;
+  last_dt_ = std::isfinite(dt) && dt > 0.0 ? dt : 0.0;
   if (!(dt > 0.0) || !std::isfinite(dt)) {
     for (std::size_t i = 0; i < count_; ++i) comps_[i].w *= ps;
     return;
@@ -113,14 +116,15 @@ void GmPhdFilter::predict(double dt) {
 }
 
 void GmPhdFilter::update(std::span<const Measurement> measurements, std::span<const Measurement> birth_candidates,
-                         std::span<const double> p_detect) {
+                         std::span<const double> p_detect, std::span<const double> birth_weights) {
   ++stats_.steps;
   const std::size_t J = count_;
   const double gd2 = config_.gate_distance * config_.gate_distance;
 
   // Measurement-driven births: candidates no predicted component (nor an earlier birth) explains.
   std::size_t nb = 0;
-  for (const Measurement& d : birth_candidates) {
+  for (std::size_t bi = 0; bi < birth_candidates.size(); ++bi) {
+    const Measurement& d = birth_candidates[bi];
     if (!d.z.allFinite() || !d.R.allFinite()) continue;
     bool explained = false;
     auto explains = [&](const PhdComponent& c) {
@@ -139,7 +143,8 @@ void GmPhdFilter::update(std::span<const Measurement> measurements, std::span<co
       continue;
     }
     PhdComponent& b = births_[nb++];
-    b.w = config_.birth_weight;
+    const double bw = bi < birth_weights.size() ? birth_weights[bi] : config_.birth_weight;
+    b.w = std::isfinite(bw) && bw > 0.0 ? std::min(bw, 1.0) : config_.birth_weight;
     b.m << d.z.x(), d.z.y(), 0.0, 0.0;
     b.P = birth_P_template_;
     b.P.topLeftCorner<2, 2>() = d.R;
@@ -159,10 +164,18 @@ void GmPhdFilter::update(std::span<const Measurement> measurements, std::span<co
     const double p = p_detect[i];
     return std::isfinite(p) ? std::clamp(p, 0.0, 1.0) : config_.p_detect;
   };
+  const double decay =
+      config_.velocity_decay_time > 0.0 ? std::exp(-last_dt_ / config_.velocity_decay_time) : 1.0;
   std::size_t k = 0;
   for (std::size_t i = 0; i < J; ++i) {
-    work_[k] = comps_[i];
-    work_[k].w *= 1.0 - pd_of(i);
+    PhdComponent& u = work_[k];
+    u = comps_[i];
+    u.w *= 1.0 - pd_of(i);
+    if (decay < 1.0) {  // v' = a·v: P' = A P Aᵀ with A = diag(1, 1, a, a)
+      u.m.tail<2>() *= decay;
+      u.P.bottomRows<2>() *= decay;
+      u.P.rightCols<2>() *= decay;
+    }
     work_meas_[k] = -1;
     ++k;
   }

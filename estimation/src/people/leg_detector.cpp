@@ -40,6 +40,12 @@ void LegDetectorConfig::validate(Validator& v) const {
   v.check(finite_positive(hidden_span_max), "hidden_span_max", hidden_span_max, "must be > 0");
   v.check(std::isfinite(centre_offset) && centre_offset >= 0.0 && centre_offset < 0.5, "centre_offset", centre_offset,
           "must be in [0, 0.5)");
+  v.check(single_leg_min_points >= 3, "single_leg_min_points", single_leg_min_points, "must be >= 3 (a bulge needs a middle)");
+  v.check(std::isfinite(single_leg_min_bulge) && single_leg_min_bulge >= 0.0, "single_leg_min_bulge",
+          single_leg_min_bulge, "must be >= 0");
+  v.check(std::isfinite(single_leg_max_bulge) && single_leg_max_bulge > single_leg_min_bulge, "single_leg_max_bulge",
+          single_leg_max_bulge, "must be > single_leg_min_bulge");
+  v.check(finite_positive(single_leg_sigma), "single_leg_sigma", single_leg_sigma, "must be > 0");
   v.check(finite_positive(sigma_along), "sigma_along", sigma_along, "must be > 0");
   v.check(finite_positive(sigma_across), "sigma_across", sigma_across, "must be > 0");
   v.check(max_detections >= 1 && max_detections <= 65536, "max_detections", max_detections, "must be in [1, 65536]");
@@ -56,6 +62,27 @@ double LegDetector::span(const ScanPoints& pts, std::uint32_t a, std::uint32_t b
   // One beam spacing added: the endpoints sample the object, they do not bound it.
   const double spacing = std::abs(pts.angle_increment()) * 0.5 * (pa.range + pb.range);
   return std::hypot(pa.lx - pb.lx, pa.ly - pb.ly) + spacing;
+}
+
+double LegDetector::bulge(const ScanPoints& pts, const Segment& s) const {
+  // Mean distance of the interior points from the chord first-last, positive
+  // towards the laser (the origin of the laser frame).
+  const auto& a = pts[s.first];
+  const auto& b = pts[s.last];
+  const double ux = b.lx - a.lx, uy = b.ly - a.ly, len = std::hypot(ux, uy);
+  if (len < 1e-6) return 0.0;
+  // Unit normal of the chord, oriented towards the laser.
+  double nx = -uy / len, ny = ux / len;
+  if (nx * (-a.lx) + ny * (-a.ly) < 0.0) { nx = -nx; ny = -ny; }
+  double sum = 0.0;
+  std::uint32_t n = 0;
+  for (std::uint32_t i = s.first + 1; i < s.last; ++i) {
+    const auto& p = pts[i];
+    if (!p.valid) continue;
+    sum += nx * (p.lx - a.lx) + ny * (p.ly - a.ly);
+    ++n;
+  }
+  return n > 0 ? sum / n : 0.0;
 }
 
 void LegDetector::segment(const ScanPoints& pts) {
@@ -124,7 +151,9 @@ bool LegDetector::emit(const ScanPoints& pts, double lx, double ly, LegPattern p
   const Pose2& X = pts.X_frame_laser();
   LegDetection& d = detections_[count_++];
   d.m.z = X.transform({lx, ly});
-  d.m.R = beam_covariance(std::atan2(ly, lx) + X.yaw, config_.sigma_along, config_.sigma_across);
+  const bool single = pattern == LegPattern::kSingleLeg;
+  d.m.R = beam_covariance(std::atan2(ly, lx) + X.yaw, single ? config_.single_leg_sigma : config_.sigma_along,
+                          single ? config_.single_leg_sigma : config_.sigma_across);
   d.pattern = pattern;
   d.first_beam = first;
   d.last_beam = last;
@@ -133,6 +162,7 @@ bool LegDetector::emit(const ScanPoints& pts, double lx, double ly, LegPattern p
     case LegPattern::kLegsApart: ++stats_.legs_apart; break;
     case LegPattern::kOneLegHidden: ++stats_.one_leg_hidden; break;
     case LegPattern::kLegsTogether: ++stats_.legs_together; break;
+    case LegPattern::kSingleLeg: ++stats_.single_legs; break;
   }
   return true;
 }
@@ -198,6 +228,19 @@ std::span<const LegDetection> LegDetector::detect(const ScanPoints& pts) {
         a.width > c.together_width_max)
       continue;
     if (emit(pts, a.cx, a.cy, LegPattern::kLegsTogether, a.first, a.last)) a.used = true;
+  }
+  // Single legs: what is left of leg width, isolated and convex towards the laser.
+  if (c.single_leg) {
+    for (std::size_t k = 0; k < ns; ++k) {
+      Segment& a = segments_[k];
+      if (a.used || !in_range(a) || !a.front_left || !a.front_right) continue;
+      if (a.n < static_cast<std::uint32_t>(c.single_leg_min_points) || a.width < c.leg_width_min ||
+          a.width > c.leg_width_max)
+        continue;
+      const double h = bulge(pts, a);
+      if (h < c.single_leg_min_bulge || h > c.single_leg_max_bulge) continue;
+      if (emit(pts, a.cx, a.cy, LegPattern::kSingleLeg, a.first, a.last)) a.used = true;
+    }
   }
   return detections();
 }

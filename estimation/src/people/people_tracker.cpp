@@ -64,6 +64,13 @@ void PeopleTrackerConfig::validate(Validator& v) const {
           "must be >= 0");
   v.check(mode == TrackerMode::kPhdLegsClusters || mode == TrackerMode::kPhdLegs || mode == TrackerMode::kNnKalman,
           "mode", static_cast<int>(mode), "must be phd_legs_clusters, phd_legs or nn_kalman");
+  v.check(std::isfinite(single_leg_birth_weight) && single_leg_birth_weight > phd.prune_threshold &&
+              single_leg_birth_weight <= 1.0,
+          "single_leg_birth_weight", single_leg_birth_weight, "must be in (phd.prune_threshold, 1]");
+  v.check(std::isfinite(confirm_distance) && confirm_distance >= 0.0, "confirm_distance", confirm_distance,
+          "must be >= 0 (0: no confirmation)");
+  v.check(std::isfinite(grid_track_radius) && grid_track_radius >= 0.0, "grid_track_radius", grid_track_radius,
+          "must be >= 0 (0: off)");
   v.nested("legs", legs);
   v.nested("clusters", clusters);
   v.nested("static_grid", static_grid);
@@ -82,8 +89,12 @@ PeopleTracker::PeopleTracker(const PeopleTrackerConfig& config)
       nn_(config.nn),
       measurements_(static_cast<std::size_t>(std::max(config.phd.max_measurements, config.legs.max_detections))),
       births_(static_cast<std::size_t>(config.legs.max_detections)),
+      birth_weights_(static_cast<std::size_t>(config.legs.max_detections)),
+      no_hit_(static_cast<std::size_t>(config.beams), 0),
       p_detect_(static_cast<std::size_t>(config.phd.max_components)),
-      tracks_(static_cast<std::size_t>(std::max(config.phd.max_components, config.nn.max_tracks))) {}
+      tracks_(static_cast<std::size_t>(std::max(config.phd.max_components, config.nn.max_tracks))),
+      candidates_(tracks_.size()),
+      candidates_next_(tracks_.size()) {}
 
 void PeopleTracker::set_map(const OccupancyGrid& map) { map_.set_map(map); }
 void PeopleTracker::clear_map() { map_.clear(); }
@@ -93,6 +104,7 @@ void PeopleTracker::reset() {
   nn_.reset();
   grid_.reset();
   track_count_ = 0;
+  candidate_count_ = 0;
   started_ = false;
   stats_ = {};
 }
@@ -129,15 +141,59 @@ void PeopleTracker::detection_probabilities(const ScanPoints& pts) {
   }
 }
 
+std::span<const std::uint8_t> PeopleTracker::people_beams(std::span<const LegDetection> legs) {
+  if (config_.grid_track_radius <= 0.0 && !config_.grid_skip_legs) return {};
+  std::fill(no_hit_.begin(), no_hit_.end(), std::uint8_t{0});
+  if (config_.grid_skip_legs) {
+    for (const LegDetection& d : legs)
+      for (std::uint32_t b = d.first_beam; b <= d.last_beam && b < no_hit_.size(); ++b) no_hit_[b] = 1;
+  }
+  const double r2 = config_.grid_track_radius * config_.grid_track_radius;
+  if (r2 > 0.0 && track_count_ > 0) {
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      const auto& b = points_[i];
+      if (!b.valid) continue;
+      for (std::size_t k = 0; k < track_count_; ++k) {
+        const double dx = b.fx - tracks_[k].p.x(), dy = b.fy - tracks_[k].p.y();
+        if (dx * dx + dy * dy <= r2) {
+          no_hit_[i] = 1;
+          break;
+        }
+      }
+    }
+  }
+  return {no_hit_.data(), no_hit_.size()};
+}
+
 void PeopleTracker::publish(std::span<const PersonTrack> in) {
   track_count_ = 0;
+  const double d2 = config_.confirm_distance * config_.confirm_distance;
+  std::size_t next = 0;
   for (const PersonTrack& t : in) {
     if (!finite_track(t)) {
       ++stats_.non_finite_tracks_dropped;
       continue;
     }
+    if (config_.confirm_distance > 0.0 && next < candidates_next_.size()) {
+      // Labels that are no longer extracted are forgotten (candidates_next_ holds only live ones).
+      Candidate c{t.label, t.p, false};
+      for (std::size_t i = 0; i < candidate_count_; ++i) {
+        if (candidates_[i].label == t.label) {
+          c = candidates_[i];
+          break;
+        }
+      }
+      c.confirmed = c.confirmed || (t.p - c.origin).squaredNorm() >= d2;
+      candidates_next_[next++] = c;
+      if (!c.confirmed) {
+        ++stats_.tracks_unconfirmed;
+        continue;
+      }
+    }
     if (track_count_ < tracks_.size()) tracks_[track_count_++] = t;
   }
+  candidates_.swap(candidates_next_);
+  candidate_count_ = next;
 }
 
 std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const Pose2& X_frame_base, TimeNs t) {
@@ -160,6 +216,7 @@ std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const 
   points_.fill(scan, X_frame_laser);  // cannot fail: the beam count was checked
   stats_.beams += points_.counts();
   const auto legs = legs_.detect(points_);
+  const auto no_hit = people_beams(legs);  // before publish(): the previous scan's tracks
   // Optionally, leg detections on the online grid's structure (as of the previous
   // scans) are dropped in every mode: chair and table legs in an unmapped room.
   const bool grid_legs = config_.use_online_static_grid && !map_.has_map() && config_.legs_off_static_grid;
@@ -169,7 +226,7 @@ std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const 
     std::size_t n = 0;
     for (const LegDetection& d : legs)
       if (!on_grid(d)) measurements_[n++] = d.m;
-    if (grid_legs) grid_.integrate(points_, t);
+    if (grid_legs) grid_.integrate(points_, t, no_hit);
     publish(nn_.step(dt, {measurements_.data(), n}));
     return tracks();
   }
@@ -179,14 +236,15 @@ std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const 
   for (const LegDetection& d : legs) {
     if (map_.has_map() && map_.distance(d.m.z) < config_.clusters.static_margin) continue;
     if (on_grid(d)) continue;
+    birth_weights_[nb] = d.pattern == LegPattern::kSingleLeg ? config_.single_leg_birth_weight : config_.phd.birth_weight;
     births_[nb++] = d.m;
   }
-  if (grid_legs && config_.mode == TrackerMode::kPhdLegs) grid_.integrate(points_, t);
+  if (grid_legs && config_.mode == TrackerMode::kPhdLegs) grid_.integrate(points_, t, no_hit);
   std::size_t nz = 0;
   if (config_.mode == TrackerMode::kPhdLegsClusters) {
     const OnlineStaticGrid* grid = config_.use_online_static_grid && !map_.has_map() ? &grid_ : nullptr;
     const auto cl = clusters_.extract(points_, &map_, grid);
-    if (grid != nullptr) grid_.integrate(points_, t);
+    if (grid != nullptr) grid_.integrate(points_, t, no_hit);
     for (const Cluster& c : cl) {
       if (nz >= measurements_.size()) break;
       measurements_[nz++] = c.m;
@@ -197,7 +255,7 @@ std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const 
   phd_.predict(dt);
   detection_probabilities(points_);
   phd_.update({measurements_.data(), nz}, {births_.data(), nb},
-              {p_detect_.data(), std::min(p_detect_.size(), phd_.components().size())});
+              {p_detect_.data(), std::min(p_detect_.size(), phd_.components().size())}, {birth_weights_.data(), nb});
   publish(phd_.extract());
   return tracks();
 }

@@ -134,7 +134,7 @@ void OnlineStaticGrid::recentre(double fx, double fy) {
   ++recentres_;
 }
 
-void OnlineStaticGrid::integrate(const ScanPoints& pts, TimeNs t) {
+void OnlineStaticGrid::integrate(const ScanPoints& pts, TimeNs t, std::span<const std::uint8_t> no_hit) {
   const Pose2& X = pts.X_frame_laser();
   if (!started_) {
     epoch_ = t;
@@ -156,7 +156,7 @@ void OnlineStaticGrid::integrate(const ScanPoints& pts, TimeNs t) {
   // Hits first, so a cell with a return in this scan is never also cleared by it.
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const auto& b = pts[i];
-    if (!b.valid) continue;
+    if (!b.valid || (i < no_hit.size() && no_hit[i] != 0)) continue;
     const Eigen::Vector2i c = geometry_.cell(b.fx, b.fy);
     if (!geometry_.contains(c.x(), c.y())) continue;
     Cell& cell = cells_[geometry_.index(c.x(), c.y())];

@@ -77,6 +77,54 @@ TEST(GmPhd, BirthConfirmationTrackingAndDeath) {
   EXPECT_NEAR(sim.f.stats().total_weight, 0.0, 0.05);
 }
 
+// velocity_decay_time: an unsupported component slows down as exp(-t/τ) (and
+// its velocity covariance with it); without it, it keeps its velocity.
+TEST(GmPhd, UnsupportedComponentsVelocityDecays) {
+  double pvv_no_decay = 0.0;
+  for (const double tau : {0.0, 0.5}) {
+    PhdConfig c;
+    c.velocity_decay_time = tau;
+    c.p_survival = 1.0;
+    c.p_detect = 0.0;  // unseen (occluded): the missed copy keeps the whole weight
+    GmPhdFilter f(c);
+    Vector4 m;
+    m << 0.0, 0.0, 1.0, 0.0;
+    ASSERT_TRUE(f.add_component(1.0, m, Matrix4::Identity() * 0.01));
+    for (int k = 0; k < 15; ++k) {
+      f.predict(kDt);
+      f.update({}, {});
+    }
+    ASSERT_EQ(f.components().size(), 1u);
+    const auto& q = f.components()[0];
+    const double expected = tau > 0.0 ? std::exp(-15 * kDt / tau) : 1.0;
+    EXPECT_NEAR(q.m(2), expected, 1e-9) << tau;
+    if (tau > 0.0) {
+      EXPECT_LT(q.m.x(), 0.5);  // decayed while moving: less than 15 * kDt * 1 m/s = 1 m
+      EXPECT_LT(q.P(2, 2), 0.5 * pvv_no_decay);
+    } else {
+      EXPECT_NEAR(q.m.x(), 1.0, 1e-9);
+      pvv_no_decay = q.P(2, 2);
+    }
+  }
+  PhdConfig bad;
+  bad.velocity_decay_time = -1.0;
+  EXPECT_THROW(GmPhdFilter{bad}, ConfigError);
+}
+
+// Per-candidate birth weights: weaker evidence, a lighter newborn.
+TEST(GmPhd, BirthWeightsPerCandidate) {
+  GmPhdFilter f({});
+  const std::vector<Measurement> b = {meas({0.0, 0.0}), meas({3.0, 0.0})};
+  const std::vector<double> w = {0.02, 0.3};
+  f.predict(kDt);
+  f.update({}, b, {}, w);
+  ASSERT_EQ(f.components().size(), 2u);
+  for (const auto& c : f.components()) EXPECT_NEAR(c.w, c.m.x() < 1.0 ? 0.02 : 0.3, 1e-12);
+  GmPhdFilter g({});
+  g.update({}, b);  // no weights: birth_weight
+  for (const auto& c : g.components()) EXPECT_NEAR(c.w, PhdConfig{}.birth_weight, 1e-12);
+}
+
 TEST(GmPhd, TwoPeopleCrossingKeepTheirLabels) {
   Sim sim;
   // Paths cross at (5, 0) at right angles, 0.4 s apart.

@@ -49,6 +49,46 @@ TEST(LegDetector, TwoLegsApartNothingBehindInTheMapFrame) {
   EXPECT_LT((d[0].m.z - Eigen::Vector2d(13.0, 7.0)).norm(), 0.06);
 }
 
+// Single legs (optional): a lone leg is found only when enabled, with the wider
+// covariance; a flat piece of leg width (a wall stub) has no bulge and is not.
+TEST(LegDetector, SingleLegOnlyWhenEnabledAndConvex) {
+  Scene s;
+  s.discs.push_back({{2.0, 0.0}, 0.06});
+  s.walls.push_back({{2.0, 1.0}, {2.0, 1.12}});  // flat, 0.12 m wide, facing the laser
+  s.walls.push_back({{5.0, -5.0}, {5.0, 5.0}});
+  ScanPoints pts(kBeams);
+  LegDetector off({}, kBeams);
+  EXPECT_EQ(detect_in(s, off, pts).size(), 0u);
+  LegDetectorConfig c;
+  c.single_leg = true;
+  LegDetector on(c, kBeams);
+  const auto d = detect_in(s, on, pts);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].pattern, LegPattern::kSingleLeg);
+  EXPECT_LT((d[0].m.z - Eigen::Vector2d(2.0, 0.0)).norm(), 0.05);
+  EXPECT_NEAR(d[0].m.R.trace(), 2.0 * c.single_leg_sigma * c.single_leg_sigma, 1e-9);
+  EXPECT_EQ(on.stats().single_legs, 1u);
+  // A person's two legs apart are still one legs-apart detection, not two single legs.
+  Scene p;
+  p.add_person({2.0, 0.5}, 0.0, 0.30);
+  p.walls.push_back({{4.0, -5.0}, {4.0, 5.0}});
+  const auto d2 = detect_in(p, on, pts);
+  ASSERT_EQ(d2.size(), 1u);
+  EXPECT_EQ(d2[0].pattern, LegPattern::kLegsApart);
+}
+
+TEST(LegDetector, SingleLegConfigIsValidated) {
+  LegDetectorConfig c;
+  c.single_leg_min_points = 2;
+  EXPECT_THROW(LegDetector(c, kBeams), ConfigError);
+  c = {};
+  c.single_leg_max_bulge = c.single_leg_min_bulge;
+  EXPECT_THROW(LegDetector(c, kBeams), ConfigError);
+  c = {};
+  c.single_leg_sigma = 0.0;
+  EXPECT_THROW(LegDetector(c, kBeams), ConfigError);
+}
+
 TEST(LegDetector, LegsTogether) {
   Scene s;
   s.add_person({2.5, 0.0}, 0.0, 0.115);  // touching side by side
@@ -207,6 +247,26 @@ TEST(Clusters, OnlineStaticGridLearnsWallsNotAWalker) {
   EXPECT_TRUE(grid.is_static(3.0, -4.0));
   EXPECT_FALSE(grid.is_static(1.0, 2.0));  // where the walker started
   EXPECT_LT(grid.log_odds(2.0, 0.0), 0.0);  // free space seen through
+}
+
+// Beams flagged as people add no hit: a person standing still is not learnt as
+// structure, while the same returns unflagged become static.
+TEST(Clusters, OnlineStaticGridSkipsFlaggedBeams) {
+  OnlineStaticGrid flagged({}), plain({});
+  Scene s;
+  s.add_person({2.0, 0.0}, 0.0, 0.25);
+  ScanPoints pts(kBeams);
+  LaserScan scan = carenav::testing::make_scan(kBeams, kFov);
+  carenav::testing::cast(s, {}, scan);
+  ASSERT_TRUE(pts.fill(scan, {}));
+  std::vector<std::uint8_t> no_hit(kBeams, 0);
+  for (std::size_t i = 0; i < kBeams; ++i) no_hit[i] = pts[i].valid ? 1 : 0;
+  for (int k = 0; k < 40; ++k) {
+    flagged.integrate(pts, from_millis(66 * k), no_hit);
+    plain.integrate(pts, from_millis(66 * k));
+  }
+  EXPECT_TRUE(plain.is_static(1.95, 0.125));
+  EXPECT_FALSE(flagged.is_static(1.95, 0.125));
 }
 
 TEST(Clusters, OnlineStaticGridRecentresAndDecays) {

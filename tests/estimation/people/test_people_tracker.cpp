@@ -142,6 +142,45 @@ TEST(PeopleTracker, LegsOffStaticGridDropsAStaticLegPair) {
   }
 }
 
+// confirm_distance: a track is reported only once it has travelled, so a static
+// leg pair (a chair) is never a person, while the walkers are.
+TEST(PeopleTracker, ConfirmDistanceWithholdsTracksThatNeverMoved) {
+  World w;
+  w.room.discs.push_back({{2.0, -3.1}, 0.03});
+  w.room.discs.push_back({{2.0, -2.9}, 0.03});
+  const Eigen::Vector2d chair(2.0, -3.0);
+  for (const double cd : {0.0, 0.5}) {
+    PeopleTrackerConfig c = config(TrackerMode::kNnKalman);
+    c.confirm_distance = cd;
+    PeopleTracker tr(c);
+    LaserScan scan = carenav::testing::make_scan(kBeams, kFov);
+    std::vector<PersonTrack> last;
+    for (int k = 0; k < 60; ++k) {
+      carenav::testing::cast(w.scene(k * to_seconds(kPeriod)), {0.2, 0.0, 0.0}, scan);
+      const auto out = tr.update(scan, {}, k * kPeriod);
+      last.assign(out.begin(), out.end());
+    }
+    bool at_chair = false, walker = false;
+    for (const auto& t : last) {
+      at_chair = at_chair || (t.p - chair).norm() < 0.3;
+      for (std::size_t i = 0; i < w.people.size(); ++i)
+        walker = walker || (t.p - w.at(i, 59 * to_seconds(kPeriod))).norm() < 0.35;
+    }
+    EXPECT_EQ(at_chair, cd == 0.0) << "confirm_distance " << cd;
+    EXPECT_TRUE(walker) << "confirm_distance " << cd;
+    EXPECT_EQ(tr.stats().tracks_unconfirmed > 0, cd > 0.0);
+  }
+  PeopleTrackerConfig bad = config(TrackerMode::kNnKalman);
+  bad.confirm_distance = -1.0;
+  EXPECT_THROW(PeopleTracker{bad}, ConfigError);
+  bad = config(TrackerMode::kNnKalman);
+  bad.grid_track_radius = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(PeopleTracker{bad}, ConfigError);
+  bad = config(TrackerMode::kNnKalman);
+  bad.single_leg_birth_weight = 0.0;
+  EXPECT_THROW(PeopleTracker{bad}, ConfigError);
+}
+
 TEST(PeopleTracker, RejectsBadScansWithAReasonAndNeverEmitsNan) {
   const World w;
   PeopleTracker tr(config(TrackerMode::kPhdLegsClusters));
@@ -209,10 +248,17 @@ TEST(PeopleTracker, ConfigValidationNamesTheKey) {
 }
 
 // Zero heap allocations per scan after the first update, in every mode.
-void expect_no_allocation(TrackerMode mode, bool with_map, bool legs_off_static_grid = false) {
+void expect_no_allocation(TrackerMode mode, bool with_map, bool legs_off_static_grid = false, bool tune = false) {
   const World w;
   PeopleTrackerConfig c = config(mode);
   c.legs_off_static_grid = legs_off_static_grid;
+  if (tune) {  // every optional stage of the tuning options on
+    c.legs.single_leg = true;
+    c.confirm_distance = 0.3;
+    c.grid_track_radius = 0.4;
+    c.grid_skip_legs = true;
+    c.phd.velocity_decay_time = 1.0;
+  }
   PeopleTracker tr(c);
   if (with_map) tr.set_map(carenav::testing::wall_map(w.room, -4.0, -6.0, 13.0, 6.0));
   // Scans prepared beforehand: the ray caster allocates.
@@ -239,6 +285,10 @@ TEST(PeopleTrackerAllocation, PhdLegs) { expect_no_allocation(TrackerMode::kPhdL
 TEST(PeopleTrackerAllocation, NnKalman) { expect_no_allocation(TrackerMode::kNnKalman, false); }
 TEST(PeopleTrackerAllocation, NnKalmanLegsOffStaticGrid) { expect_no_allocation(TrackerMode::kNnKalman, false, true); }
 TEST(PeopleTrackerAllocation, PhdLegsLegsOffStaticGrid) { expect_no_allocation(TrackerMode::kPhdLegs, false, true); }
+TEST(PeopleTrackerAllocation, PhdLegsClustersAllOptions) {
+  expect_no_allocation(TrackerMode::kPhdLegsClusters, false, true, true);
+}
+TEST(PeopleTrackerAllocation, NnKalmanAllOptions) { expect_no_allocation(TrackerMode::kNnKalman, false, true, true); }
 
 }  // namespace
 }  // namespace carenav::estimation::people

@@ -16,6 +16,10 @@
 //    merge_threshold around the heaviest remaining component, which keeps its
 //    label) and the cap (the max_components heaviest survive; the statistics
 //    count what was cut).
+// Unsupported components: with velocity_decay_time τ > 0, the missed-detection
+// copy's velocity (and its covariance rows) is scaled by exp(-dt/τ): a person
+// no longer seen is expected to slow down or stop (DESIGN §4.3's intentions)
+// rather than keep walking through walls at the last velocity.
 // Labels: a component's label is copied to its updated copies and survives
 // merging when it is the heaviest, so a person keeps an identity. Extraction
 // gives one track per label whose mass exceeds extract_threshold, and keeps it
@@ -48,6 +52,7 @@ struct PhdConfig {
   double merge_threshold = 4.0;      ///< Mahalanobis² in the state space (Vo & Ma's U)
   double extract_threshold = 0.5;    ///< a label with more mass than this becomes a track
   double keep_threshold = 0.08;      ///< a track stays one while its label's mass exceeds this (one missed scan)
+  double velocity_decay_time = 0.0; ///< s, τ: a missed-detection copy's velocity decays by exp(-dt/τ) (0: never)
   double min_variance = 1e-6;        ///< m², (m/s)²: covariance eigenvalue floor
   int max_components = 256;          ///< after the cap
   int max_measurements = 256;        ///< per update; more are dropped and counted
@@ -87,10 +92,11 @@ class GmPhdFilter {
   /// Constant-velocity prediction over dt seconds (dt <= 0: survival only). Real-time safe.
   void predict(double dt);
   /// Update with `measurements`, births from `birth_candidates`; p_detect holds one
-  /// probability per current (predicted) component, or is empty for the default.
-  /// Real-time safe.
+  /// probability per current (predicted) component, or is empty for the default;
+  /// birth_weights one weight per birth candidate (weaker evidence, a lower
+  /// weight), or is empty for birth_weight. Real-time safe.
   void update(std::span<const Measurement> measurements, std::span<const Measurement> birth_candidates,
-              std::span<const double> p_detect = {});
+              std::span<const double> p_detect = {}, std::span<const double> birth_weights = {});
   /// Tracks (one per label with mass > extract_threshold), ordered by label. Real-time safe.
   std::span<const PersonTrack> extract();
 
@@ -124,6 +130,7 @@ class GmPhdFilter {
   std::vector<std::uint32_t> prev_labels_;  ///< labels of the last extraction, ascending
   std::size_t prev_count_ = 0;
   std::uint32_t next_label_ = 1;
+  double last_dt_ = 0.0;  ///< of the last predict(), for the velocity decay
   PhdStats stats_;
 };
 

@@ -7,7 +7,14 @@
 //                     between them over a gap b;
 //   one leg hidden    two adjacent segments, the second partly behind the first
 //   (FS)              (a range step between them), outer sides in front;
-//   legs together (SL) one segment of width c, as wide as two legs side by side.
+//   legs together (SL) one segment of width c, as wide as two legs side by side;
+//   single leg         (optional, off by default) a segment left over, of leg
+//                      width, in front on both sides and convex towards the laser
+//                      (its middle bulges out of the chord between its ends, as a
+//                      cylinder's near surface does and a flat piece does not): one
+//                      leg visible or two legs merged at range. Weaker evidence:
+//                      a larger covariance, and the tracker gives it a lower birth
+//                      weight, so static leg-like clutter needs confirmation.
 // A segment is "in front" on a side when the neighbouring return on that side is
 // farther or absent. Walls and furniture wider than the patterns give nothing.
 // A detection is the pattern's centre pushed `centre_offset` away from the laser
@@ -39,6 +46,11 @@ struct LegDetectorConfig {
   double hidden_step_max = 0.40;      ///< m, range step between the front and the partly hidden leg
   double hidden_span_max = 0.50;      ///< m, outer end to outer end of the one-leg-hidden pattern
   double centre_offset = 0.06;        ///< m, pushed away from the laser: near surface to leg axis
+  bool single_leg = false;            ///< also detect single legs (pattern kSingleLeg)
+  int single_leg_min_points = 4;      ///< beams on a single leg (the bulge needs a few)
+  double single_leg_min_bulge = 0.01; ///< m, mean distance of the middle points in front of the chord
+  double single_leg_max_bulge = 0.08; ///< m, deeper than a leg's radius is a corner, not a leg
+  double single_leg_sigma = 0.15;     ///< m, detection standard deviation (the person centre is a leg away)
   double sigma_along = 0.08;          ///< m, detection standard deviation along the beam
   double sigma_across = 0.08;         ///< m, across the beam
   int max_detections = 128;           ///< per scan; more are dropped and counted
@@ -50,7 +62,7 @@ struct LegDetectorStats {
   std::uint64_t scans = 0;
   std::uint64_t detections = 0;
   std::uint64_t dropped_over_capacity = 0;  ///< detections beyond max_detections
-  std::uint64_t legs_apart = 0, one_leg_hidden = 0, legs_together = 0;
+  std::uint64_t legs_apart = 0, one_leg_hidden = 0, legs_together = 0, single_legs = 0;
 };
 
 class LegDetector {
@@ -79,6 +91,7 @@ class LegDetector {
   void segment(const ScanPoints& pts);
   bool emit(const ScanPoints& pts, double lx, double ly, LegPattern pattern, std::uint32_t first, std::uint32_t last);
   double span(const ScanPoints& pts, std::uint32_t a, std::uint32_t b) const;
+  double bulge(const ScanPoints& pts, const Segment& s) const;
 
   LegDetectorConfig config_;
   std::vector<Segment> segments_;

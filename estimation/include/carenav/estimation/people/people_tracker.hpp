@@ -58,6 +58,21 @@ struct PeopleTrackerConfig {
   double occlusion_margin = 0.4;     ///< m, a return this much nearer than a component occludes it
   bool use_online_static_grid = true;  ///< without a registered map, remove structure seen for long
   bool legs_off_static_grid = false;   ///< drop leg detections on the online grid's structure (every mode)
+  double single_leg_birth_weight = 0.01;  ///< PHD birth weight of a single-leg detection (legs.single_leg)
+  /// m: a track is reported only once it has moved this far from where it was
+  /// first extracted, and from then on for as long as it lives (as Leigh et
+  /// al.'s leg_tracker initiates people only after they have travelled): static
+  /// leg-like clutter (table and chair legs, wall fragments) never becomes a
+  /// person. 0: every track is reported at once. A person who never walks is
+  /// then not reported: use only where people are expected to move.
+  double confirm_distance = 0.0;
+  /// The online static grid must not learn people who stand still (else their
+  /// returns are removed as structure and their tracks starve). Beams within
+  /// grid_track_radius (m) of a reported track of the previous scan add no hit
+  /// (0: off); with grid_skip_legs, beams of this scan's leg detections add none
+  /// either (leg_tracker maps only its non-leg clusters). Both default off.
+  double grid_track_radius = 0.0;
+  bool grid_skip_legs = false;
   LegDetectorConfig legs;
   ClusterConfig clusters;
   OnlineStaticGridConfig static_grid;
@@ -76,6 +91,7 @@ struct PeopleTrackerStats {
   std::uint64_t rejected_bad_pose = 0;
   BeamCounts beams;                        ///< over all accepted scans
   std::uint64_t non_finite_tracks_dropped = 0;
+  std::uint64_t tracks_unconfirmed = 0;    ///< track-scans withheld by confirm_distance
   ScanReject last_reject = ScanReject::kNone;
 };
 
@@ -112,6 +128,7 @@ class PeopleTracker {
   ScanReject check(const LaserScan& scan, const Pose2& X, TimeNs t) const;
   void detection_probabilities(const ScanPoints& pts);
   void publish(std::span<const PersonTrack> in);
+  std::span<const std::uint8_t> people_beams(std::span<const LegDetection> legs);
 
   PeopleTrackerConfig config_;
   Pose2 X_base_laser_;
@@ -123,9 +140,19 @@ class PeopleTracker {
   GmPhdFilter phd_;
   NnKalmanTracker nn_;
   std::vector<Measurement> measurements_, births_;
+  std::vector<double> birth_weights_;  ///< per birth candidate
+  std::vector<std::uint8_t> no_hit_;   ///< per beam: not a hit for the online grid (people)
   std::vector<double> p_detect_;
   std::vector<PersonTrack> tracks_;
   std::size_t track_count_ = 0;
+  // Confirmation by travel, per live label (double-buffered, preallocated).
+  struct Candidate {
+    std::uint32_t label = 0;
+    Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< position when first extracted
+    bool confirmed = false;
+  };
+  std::vector<Candidate> candidates_, candidates_next_;
+  std::size_t candidate_count_ = 0;
   bool started_ = false;
   TimeNs last_t_ = 0;
   PeopleTrackerStats stats_;

@@ -27,6 +27,7 @@ enum class LegPattern : std::uint8_t {
   kLegsApart = 0,      ///< two leg-wide segments with background between them
   kOneLegHidden = 1,   ///< two adjacent segments, one partly behind the other
   kLegsTogether = 2,   ///< one segment as wide as two legs side by side
+  kSingleLeg = 3,      ///< one leg-wide, convex segment alone (optional, weaker evidence)
 };
 
 struct LegDetection {

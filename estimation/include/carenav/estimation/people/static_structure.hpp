@@ -12,6 +12,7 @@
 //    them. (A person standing still long enough becomes static too: that is the
 //    price of having no map.)
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -64,8 +65,10 @@ class OnlineStaticGrid {
   /// Real-time safe.
   bool is_static(double fx, double fy) const;
   /// Adds one scan (hits and misses) at time t; re-centres the window on the laser
-  /// when it has moved a quarter window. Real-time safe.
-  void integrate(const ScanPoints& pts, TimeNs t);
+  /// when it has moved a quarter window. Beams whose `no_hit` entry is non-zero
+  /// (people: tracked or leg-shaped) add no hit but still clear the cells before
+  /// them; an empty span: every valid beam is a hit. Real-time safe.
+  void integrate(const ScanPoints& pts, TimeNs t, std::span<const std::uint8_t> no_hit = {});
   void reset();
 
   const GridGeometry& geometry() const { return geometry_; }
