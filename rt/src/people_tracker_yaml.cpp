@@ -22,6 +22,10 @@ void read_people_tracker_config(const YAML::Node& node, const std::string& key_p
   m.get("use_online_static_grid", t.use_online_static_grid);
   m.get("legs_off_static_grid", t.legs_off_static_grid);
   m.get("person_radius", t.person_radius);
+  m.get("single_leg_birth_weight", t.single_leg_birth_weight);
+  m.get("confirm_distance", t.confirm_distance);
+  m.get("grid_track_radius", t.grid_track_radius);
+  m.get("grid_skip_legs", t.grid_skip_legs);
   {
     detail::YamlMap l = m.child("legs");
     auto& c = t.legs;
@@ -44,6 +48,11 @@ void read_people_tracker_config(const YAML::Node& node, const std::string& key_p
     l.get("sigma_along", c.sigma_along);
     l.get("sigma_across", c.sigma_across);
     l.get("max_detections", c.max_detections);
+    l.get("single_leg", c.single_leg);
+    l.get("single_leg_min_points", c.single_leg_min_points);
+    l.get("single_leg_min_bulge", c.single_leg_min_bulge);
+    l.get("single_leg_max_bulge", c.single_leg_max_bulge);
+    l.get("single_leg_sigma", c.single_leg_sigma);
     l.finish();
   }
   {
@@ -98,6 +107,7 @@ void read_people_tracker_config(const YAML::Node& node, const std::string& key_p
     p.get("max_measurements", c.max_measurements);
     p.get("max_births", c.max_births);
     p.get("max_pairs_per_component", c.max_pairs_per_component);
+    p.get("velocity_decay_time", c.velocity_decay_time);
     p.finish();
   }
   {

@@ -1,7 +1,8 @@
 #pragma once
 // The people tracker's YAML keys: every PeopleTrackerConfig field (mode, detection_range,
 // p_detect_occluded, occlusion_margin, use_online_static_grid, legs_off_static_grid,
-// person_radius, legs.*, clusters.*, static_grid.*, phd.*, nn.*) except the beam count
+// person_radius, single_leg_birth_weight, confirm_distance, grid_track_radius,
+// grid_skip_legs, legs.*, clusters.*, static_grid.*, phd.*, nn.*) except the beam count
 // and the laser mount, which belong to the laser's configuration. One reader serves
 // the controller (estimation.people_tracker) and carenav-eval tracking's files, so a
 // new tracker parameter is one more line here.
