@@ -1,28 +1,12 @@
 #include "carenav/eval/cli.hpp"
 
+#include "carenav/eval/cli_parse.hpp"
+
 #include <algorithm>
 #include <charconv>
 
 namespace carenav::eval {
 namespace {
-
-template <class T>
-bool parse_uint(const std::string& s, T& out) {
-  const char* end = s.data() + s.size();
-  const auto r = std::from_chars(s.data(), end, out);
-  return r.ec == std::errc() && r.ptr == end && !s.empty();
-}
-
-std::vector<std::string> split_commas(const std::string& s) {
-  std::vector<std::string> out;
-  std::size_t at = 0;
-  while (at <= s.size()) {
-    const std::size_t comma = std::min(s.find(',', at), s.size());
-    out.push_back(s.substr(at, comma - at));
-    at = comma + 1;
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -80,19 +64,19 @@ std::optional<ScenariosCommand> parse_scenarios_args(const std::vector<std::stri
       }
     } else if (a == "--episodes") {
       if (!value(v)) return std::nullopt;
-      if (!parse_uint(v, c.options.episodes) || c.options.episodes == 0) {
+      if (!parse_number(v, c.options.episodes) || c.options.episodes == 0) {
         error = "--episodes " + v + ": must be a positive integer";
         return std::nullopt;
       }
     } else if (a == "--seed") {
       if (!value(v)) return std::nullopt;
-      if (!parse_uint(v, c.options.seed)) {
+      if (!parse_number(v, c.options.seed)) {
         error = "--seed " + v + ": must be a non-negative integer";
         return std::nullopt;
       }
     } else if (a == "--jobs") {
       if (!value(v)) return std::nullopt;
-      if (!parse_uint(v, c.options.jobs) || c.options.jobs == 0 || c.options.jobs > 1024) {
+      if (!parse_number(v, c.options.jobs) || c.options.jobs == 0 || c.options.jobs > 1024) {
         error = "--jobs " + v + ": must be an integer in [1, 1024]";
         return std::nullopt;
       }

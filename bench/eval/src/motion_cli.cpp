@@ -7,16 +7,11 @@
 #include <ostream>
 
 #include "carenav/eval/cli.hpp"
+#include "carenav/eval/cli_parse.hpp"
 #include "carenav/eval/motion_output.hpp"
 
 namespace carenav::eval {
 namespace {
-
-bool parse_double(const std::string& s, double& out) {
-  const char* end = s.data() + s.size();
-  const auto r = std::from_chars(s.data(), end, out);
-  return r.ec == std::errc() && r.ptr == end && !s.empty() && std::isfinite(out);
-}
 
 bool write_text(const std::filesystem::path& file, const std::string& text) {
   std::ofstream os(file, std::ios::binary);
@@ -63,7 +58,7 @@ std::optional<MotionCommand> parse_motion_args(const std::vector<std::string>& a
     auto positive = [&](double& out) {
       std::string v;
       if (!value(v)) return false;
-      if (!parse_double(v, out) || out <= 0.0) {
+      if (!parse_number(v, out) || out <= 0.0) {
         error = a + " " + v + ": must be a positive number";
         return false;
       }

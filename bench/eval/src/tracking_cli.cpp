@@ -1,21 +1,13 @@
 #include "carenav/eval/tracking_cli.hpp"
 
+#include "carenav/eval/cli_parse.hpp"
+
 namespace carenav::eval {
-namespace {
-
-bool parse_index(const std::string& s, std::size_t& out) {
-  if (s.empty() || s.size() > 12 || s.find_first_not_of("0123456789") != std::string::npos) return false;
-  out = static_cast<std::size_t>(std::stoull(s));
-  return true;
-}
-
-}  // namespace
-
 bool parse_scan_span(const std::string& s, std::size_t& first, std::size_t& last) {
   const std::size_t colon = s.find(':');
   if (colon == std::string::npos) return false;
   std::size_t a = 0, b = 0;
-  if (!parse_index(s.substr(0, colon), a) || !parse_index(s.substr(colon + 1), b) || a > b) return false;
+  if (!parse_number(s.substr(0, colon), a) || !parse_number(s.substr(colon + 1), b) || a > b) return false;
   first = a;
   last = b;
   return true;

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <string>
 
+#include "carenav/eval/cli_parse.hpp"
 #include "carenav/eval/tracking_sim.hpp"
 
 namespace carenav::eval {
@@ -16,29 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr double kRadPerDeg = std::numbers::pi / 180.0;
-
-bool parse_double(const std::string& s, double& out) {
-  const char* end = s.data() + s.size();
-  const auto r = std::from_chars(s.data(), end, out);
-  return r.ec == std::errc() && r.ptr == end && !s.empty() && std::isfinite(out);
-}
-template <class T>
-bool parse_int(const std::string& s, T& out) {
-  const char* end = s.data() + s.size();
-  const auto r = std::from_chars(s.data(), end, out);
-  return r.ec == std::errc() && r.ptr == end && !s.empty();
-}
-
-std::vector<std::string> split_commas(const std::string& s) {
-  std::vector<std::string> out;
-  std::size_t at = 0;
-  while (at <= s.size()) {
-    const std::size_t comma = std::min(s.find(',', at), s.size());
-    out.push_back(s.substr(at, comma - at));
-    at = comma + 1;
-  }
-  return out;
-}
 
 /// One preset: 90 s of a file, overlaid copies ramping the crowd up over the run.
 TrackingSimConfig preset(const fs::path& dir, const std::string& file, int copies, double shift, double stagger,
@@ -130,7 +108,7 @@ int run_tracking_sim(const std::vector<std::string>& args, const fs::path& data_
     auto number = [&](double lo, double hi, std::function<void(TrackingSimConfig&, double)> set) {
       double x = 0.0;
       if (!value()) return;
-      if (!parse_double(v, x) || x < lo || x > hi) {
+      if (!parse_number(v, x) || x < lo || x > hi) {
         error = a + " " + v + ": must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
         return;
       }
@@ -139,7 +117,7 @@ int run_tracking_sim(const std::vector<std::string>& args, const fs::path& data_
     auto integer = [&](long lo, long hi, std::function<void(TrackingSimConfig&, long)> set) {
       long x = 0;
       if (!value()) return;
-      if (!parse_int(v, x) || x < lo || x > hi) {
+      if (!parse_number(v, x) || x < lo || x > hi) {
         error = a + " " + v + ": must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
         return;
       }
@@ -193,8 +171,8 @@ int run_tracking_sim(const std::vector<std::string>& args, const fs::path& data_
       if (!value()) break;
       const auto parts = split_commas(v);
       double x = 0, y = 0, yaw = 0;
-      if (parts.size() != 3 || !parse_double(parts[0], x) || !parse_double(parts[1], y) ||
-          !parse_double(parts[2], yaw)) {
+      if (parts.size() != 3 || !parse_number(parts[0], x) || !parse_number(parts[1], y) ||
+          !parse_number(parts[2], yaw)) {
         error = "--robot " + v + ": must be X,Y,YAW_DEG";
         break;
       }
