@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "scratch_dir.hpp"
 #include "carenav/eval/cli.hpp"
 #include "carenav/eval/motion.hpp"
 #include "carenav/eval/motion_cli.hpp"
@@ -204,24 +205,9 @@ TEST(MotionEval, ReportHorizonsAreTheNearestSampleTimes) {
   EXPECT_EQ(report_horizons(2.0 / 3.0, 7), (std::vector<int>{1, 2, 4, 5, 7}));
 }
 
-class MotionFiles : public ::testing::Test {
+class MotionFiles : public carenav::eval::test_support::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("carenav-motion-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p;
-  }
-  fs::path dir_;
+  MotionFiles() : ScratchDirTest("carenav-motion") {}
 };
 
 TEST_F(MotionFiles, BadRowNamesFileAndLine) {

@@ -9,6 +9,7 @@
 #include <set>
 #include <string>
 
+#include "scratch_dir.hpp"
 #include "carenav/core/validation.hpp"
 #include "carenav/eval/scenario.hpp"
 
@@ -17,23 +18,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class ScenarioTest : public ::testing::Test {
+class ScenarioTest : public carenav::eval::test_support::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("carenav-eval-scenario-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_ / "sub");
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p;
-  }
+  ScenarioTest() : ScratchDirTest("carenav-eval-scenario") { fs::create_directories(dir_ / "sub"); }
   /// A scenario in sub/ over the project's sim.yaml.
   fs::path scenario(const std::string& body, const std::string& name = "sub/s.yaml") {
     return write(name, "scenario:\n  name: test_s\n  base: " + (fs::path(CARENAV_SOURCE_DIR) / "config/sim.yaml").string() +
@@ -51,7 +38,6 @@ class ScenarioTest : public ::testing::Test {
     }
     return "";
   }
-  fs::path dir_;
 };
 
 TEST_F(ScenarioTest, OverlayMergesMappingsAndReplacesSequences) {

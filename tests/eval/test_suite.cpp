@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "scratch_dir.hpp"
 #include "carenav/eval/episode.hpp"
 #include "carenav/eval/metrics.hpp"
 #include "carenav/eval/scenario.hpp"
@@ -33,18 +34,9 @@ std::string slurp(const fs::path& p) {
   return os.str();
 }
 
-class SuiteTest : public ::testing::Test {
+class SuiteTest : public carenav::eval::test_support::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("carenav-eval-suite-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
+  SuiteTest() : ScratchDirTest("carenav-eval-suite") {}
   /// Runs carenav-eval with `args`; returns the exit status, stderr in `err`.
   int run(const std::string& args, std::string* err = nullptr) {
     const fs::path e = dir_ / "stderr.txt";
@@ -54,7 +46,6 @@ class SuiteTest : public ::testing::Test {
     if (err != nullptr) *err = slurp(e);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
-  fs::path dir_;
 };
 
 TEST_F(SuiteTest, SameSeedAnyJobsGivesIdenticalSummary) {

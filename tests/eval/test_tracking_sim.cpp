@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "scratch_dir.hpp"
 #include "carenav/core/validation.hpp"
 #include "carenav/estimation/people/people_tracker.hpp"
 #include "carenav/eval/tracking_sim.hpp"
@@ -69,15 +70,9 @@ std::vector<GtRow> gt_rows(const fs::path& folder) {
   return out;
 }
 
-class TrackingSimTest : public ::testing::Test {
+class TrackingSimTest : public carenav::eval::test_support::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("carenav-tracking-sim-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  TrackingSimTest() : ScratchDirTest("carenav-tracking-sim") {}
 
   /// A trajectory file: id → samples (t, x, y).
   fs::path write_trajectories(const std::map<int, std::vector<Eigen::Vector3d>>& tracks) {
@@ -103,7 +98,6 @@ class TrackingSimTest : public ::testing::Test {
     return c;
   }
 
-  fs::path dir_;
 };
 
 // A person 5 m straight ahead of a laser that looks along +y of the map: the
