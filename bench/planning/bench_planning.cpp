@@ -110,9 +110,25 @@ double thread_cpu_us() {
 /// arg 1 the people, scattered 0.5–8 m around the robot in the ward, walking at up
 /// to 1.5 m/s (K = 20 β samples, 15 × 21 commands, 30 steps). Thread CPU time per
 /// cycle: median and p99.
+/// 40 m × 20 m hall with only its outer walls.
+OccupancyGrid hall_map() {
+  auto map = test::empty_map(800, 400, 0.05);
+  test::fill_rect(map, -1, -1, 0.1, 100);
+  test::fill_rect(map, 39.9, -1, 100, 100);
+  test::fill_rect(map, -1, -1, 100, 0.1);
+  test::fill_rect(map, -1, 19.9, 100, 100);
+  return map;
+}
+
+// Args: variant, people, scene. Scene 0: the ward corridor, people also in the
+// costmap as the laser sees them, so the footprint check removes the trajectories
+// that run into someone before the people critics score the rest. Scene 1: an open
+// hall, people not in the costmap: every one of the 315 trajectories is scored
+// against every person (the critics' worst case).
 void BM_PlannerCyclePeople(benchmark::State& state) {
   static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa"};
-  const auto map = ward_map();
+  const bool open = state.range(2) == 1;
+  const auto map = open ? hall_map() : ward_map();
   PlannerConfig cfg;
   cfg.variant = kVariants[state.range(0)];
   if (state.range(0) == 3) {
@@ -129,7 +145,8 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
   w.pose_cov.diagonal() << 0.03 * 0.03, 0.03 * 0.03, 0.02 * 0.02;
   std::vector<Eigen::Vector2d> marks;
   for (int j = 0; j < state.range(1); ++j) {
-    const double r = rng.uniform(0.5, 8.0), a = rng.uniform(-3.14159, 3.14159);
+    // From 1.2 m: nobody within reach of the footprint at the start.
+    const double r = rng.uniform(1.2, 8.0), a = rng.uniform(-3.14159, 3.14159);
     const double s = rng.uniform(0.0, 1.5), h = rng.uniform(-3.14159, 3.14159);
     PersonEstimate p;
     p.id = static_cast<std::uint32_t>(j + 1);
@@ -140,11 +157,17 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     w.people.push_back(p);
     marks.push_back(p.p_map);
   }
-  w.costmap = ward_costmap(base, marks);
+  if (open) {
+    w.costmap = test::make_costmap(base, 8.0);
+    test::finalise(w.costmap, 0.3);
+  } else {
+    w.costmap = ward_costmap(base, marks);
+  }
   w.velocity = {0.5, 0.1};
   std::vector<double> us;
   us.reserve(1 << 16);
   int i = 0;
+  double valid = 0.0;
   for (auto _ : state) {
     w.X_map_base = {base.x() + 0.05 * (i % 10), base.y() - 0.2 + 0.04 * (i % 10), 0.02 * (i % 5)};
     const TimeNs now = static_cast<TimeNs>(i) * 100 * kNsPerMillisecond;
@@ -153,13 +176,17 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     const PlanResult r = planner.plan(w, now);
     us.push_back(thread_cpu_us() - t0);
     benchmark::DoNotOptimize(r);
+    valid += r.valid_trajectories + r.rejected_by_critics;
     ++i;
   }
   report(state, us);
-  state.SetLabel(std::string(cfg.variant) + (state.range(0) == 3 ? " step/no-unexplored" : ""));
+  // Trajectories free of obstacles (the ones the people critics scored), per cycle.
+  state.counters["scored"] = i > 0 ? valid / i : 0.0;
+  state.SetLabel(std::string(cfg.variant) + (state.range(0) == 3 ? " step/no-unexplored" : "") +
+                 (open ? " open hall" : " corridor"));
 }
 BENCHMARK(BM_PlannerCyclePeople)
-    ->ArgsProduct({{0, 1, 2, 3}, {0, 10, 30, 60, 100}})
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 10, 30, 60, 100}, {0, 1}})
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(0.5);
 

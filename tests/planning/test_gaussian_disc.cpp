@@ -199,6 +199,45 @@ TEST(GaussianDisc, TableMatchesReferenceOverItsRegime) {
   EXPECT_EQ(table.probability(0.3, 0.0, 0.01, 0.0, 0.0, R), -1.0);
 }
 
+TEST(GaussianDisc, EachGaussHermiteOrderHoldsOverTheAnisotropyItIsUsedFor) {
+  // points_for picks the smallest rule for the excess λ_max/λ_min − 1; each rule
+  // must stay within the table's bound up to its threshold (the 10-point rule's
+  // whole regime is TableMatchesReferenceOverItsRegime), and the next smaller
+  // rule must not (else the threshold wastes time).
+  const DiscMassTable& table = DiscMassTable::instance();
+  const auto worst_for = [&](int points, double excess) {
+    double worst = 0.0;
+    for (double radius : {0.3, 0.65, 1.0}) {
+      for (double f_min : {1.001 * DiscMassTable::kSMin, 0.1, 0.25, 0.5, 0.9, 1.0999}) {
+        const double s_min = f_min * radius, s_max = s_min * std::sqrt(1.0 + excess);
+        for (double angle : {0.0, 0.37, 1.1}) {
+          for (double dist : {0.0, 0.7, 0.95, 1.05, 1.3}) {
+            for (double dir : {0.0, 0.8, 1.9}) {
+              const Eigen::Vector2d u(std::cos(dir), std::sin(dir));
+              const Eigen::Vector2d mean = radius * dist * u + 0.5 * s_max * u;
+              const Eigen::Matrix2d cov = covariance(s_max, s_min / s_max, angle);
+              const double p = table.probability(mean.x(), mean.y(), cov(0, 0), cov(0, 1), cov(1, 1), radius, points);
+              worst = std::max(worst, std::abs(p - gaussian_disc_probability_reference(mean, cov, radius)));
+            }
+          }
+        }
+      }
+    }
+    return worst;
+  };
+  for (std::size_t n = 0; n < DiscMassTable::kPointsBelow.size(); ++n) {
+    const int points = 2 * static_cast<int>(n + 1);
+    const double limit = DiscMassTable::kPointsBelow[n];
+    EXPECT_EQ(DiscMassTable::points_for(limit), points);
+    EXPECT_GT(DiscMassTable::points_for(limit * 1.001), points);
+    EXPECT_LE(worst_for(points, limit), 1.5e-4) << points << " points at excess " << limit;
+    if (n > 0) {
+      EXPECT_GT(worst_for(points - 2, limit), 2e-5) << points - 2 << " points would do up to " << limit;
+    }
+  }
+  EXPECT_EQ(DiscMassTable::points_for(DiscMassTable::kMaxExcess), 10);
+}
+
 TEST(GaussianDisc, TableMatchesMonteCarlo) {
   constexpr std::uint32_t kSamples = 1u << 18;
   const DiscMassTable& table = DiscMassTable::instance();

@@ -1,5 +1,6 @@
 // Collision probability of trajectories with predicted people (DESIGN §4.3–4.4).
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -66,6 +67,30 @@ TEST(PeopleCollision, HeadOnPersonMakesTheStraightTrajectoryTheRiskiest) {
     EXPECT_GE(p, 0.0);
     EXPECT_LE(p, 1.0);
   }
+}
+
+TEST(PeopleCollision, OnlyTheMaskedTrajectoriesAreEvaluatedAndTheyGetTheSameValues) {
+  // The critic passes the trajectories still valid; the others must cost nothing
+  // (0) and the rest must not change, whatever the chunking.
+  PeopleCollisionModel full(PeopleCollisionConfig{}, kSteps, kDt, 8);
+  PeopleCollisionModel masked(PeopleCollisionConfig{}, kSteps, kDt, 8, 2);  // chunks of 2
+  const auto b = three_commands();
+  const std::vector<PersonEstimate> people{person(3.0, 0.0, -1.0, 0.0), person(1.5, 1.0, 0.0, -0.5)};
+  const Result all = run(full, b, people, true);
+  masked.predict(people, 0.0);
+  Result some;
+  some.step.assign(static_cast<std::size_t>(b.count * b.steps), -1.0);
+  some.beyond.assign(static_cast<std::size_t>(b.count), -1.0);
+  const std::vector<std::uint8_t> only{1, 0, 1};
+  masked.evaluate(b, {0.0, 0.0, 0.0}, PoseCovariance::Identity() * 1e-4, 0.3, true, some.step, some.beyond, only);
+  for (int i = 0; i < b.count; ++i) {
+    for (int k = 0; k < kSteps; ++k) {
+      const auto a = static_cast<std::size_t>(i * kSteps + k);
+      EXPECT_EQ(some.step[a], only[static_cast<std::size_t>(i)] ? all.step[a] : 0.0) << "trajectory " << i << " step " << k;
+    }
+    EXPECT_EQ(some.beyond[static_cast<std::size_t>(i)], only[static_cast<std::size_t>(i)] ? all.beyond[static_cast<std::size_t>(i)] : 0.0);
+  }
+  EXPECT_GT(all.trajectory(0), 0.5);  // the comparison is not between zeros
 }
 
 TEST(PeopleCollision, StepProbabilityIsTheDiscMassOfTheCombinedGaussian) {

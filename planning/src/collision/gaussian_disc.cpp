@@ -219,11 +219,22 @@ inline void catmull_rom(double f, double* w) {
   w[3] = 0.5 * (f3 - f2);
 }
 
-// Gauss–Hermite for E[f(Z)], Z ~ N(0, 1): positive nodes; f(±z) share a weight.
-constexpr std::array<double, 5> kGhNode{0.4849357075154976, 1.4659890943911582, 2.4843258416389546,
-                                        3.5818234835519269, 4.8594628283323127};
-constexpr std::array<double, 5> kGhWeight{3.4464233493201901e-01, 1.3548370298026780e-01, 1.9111580500770307e-02,
-                                          7.5807093431221907e-04, 4.3106526307182759e-06};
+// Gauss–Hermite rules for E[f(Z)], Z ~ N(0, 1), of 2, 4, 6, 8 and 10 points:
+// positive nodes only (f(±z) share a weight), rule n at [kGhFirst[n/2 − 1], + n/2).
+constexpr std::array<double, 15> kGhNode{
+    1.0,                                                                                     // 2
+    0.7419637843027258, 2.3344142183389773,                                                  // 4
+    0.6167065901925941, 1.8891758777537107, 3.3242574335521189,                              // 6
+    0.5390798113513752, 1.6365190424351079, 2.8024858612875416, 4.1445471861258945,          // 8
+    0.4849357075154977, 1.4659890943911582, 2.4843258416389546, 3.5818234835519269, 4.8594628283323118};  // 10
+constexpr std::array<double, 15> kGhWeight{
+    0.5,
+    4.5412414523193156e-01, 4.5875854768068478e-02,
+    4.0882846955602936e-01, 8.8615746041914509e-02, 2.5557844020562487e-03,
+    3.7301225767907742e-01, 1.1723990766175905e-01, 9.6352201207882682e-03, 1.1261453837536766e-04,
+    3.4464233493201907e-01, 1.3548370298026766e-01, 1.9111580500770282e-02, 7.5807093431221756e-04,
+    4.3106526307183021e-06};
+constexpr std::array<std::size_t, 5> kGhFirst{0, 1, 3, 6, 10};
 }  // namespace
 
 double DiscMassTable::lookup(double t, const Column& c) const {
@@ -253,8 +264,22 @@ double DiscMassTable::isotropic(double rho, double sigma, double R) const {
   return lookup((rho - R) / sigma, column(sigma, R));
 }
 
+int DiscMassTable::points_for(double excess_ratio) {
+  for (std::size_t n = 0; n < kPointsBelow.size(); ++n) {
+    if (excess_ratio <= kPointsBelow[n]) return 2 * static_cast<int>(n + 1);
+  }
+  return 10;
+}
+
 double DiscMassTable::probability(double mx, double my, double sxx, double sxy, double syy, double R) const {
-  const double mid = 0.5 * (sxx + syy), rad = std::hypot(0.5 * (sxx - syy), sxy);
+  return probability(mx, my, sxx, sxy, syy, R, 0);
+}
+
+double DiscMassTable::probability(double mx, double my, double sxx, double sxy, double syy, double R,
+                                  int points) const {
+  // hypot's overflow guard is not needed here (covariances of metres²) and costs.
+  const double hd = 0.5 * (sxx - syy);
+  const double mid = 0.5 * (sxx + syy), rad = std::sqrt(hd * hd + sxy * sxy);
   const double l_min = mid - rad, l_max = mid + rad;
   if (!(l_min > 0.0) || !(R > 0.0)) return -1.0;
   const double sigma = std::sqrt(l_min);
@@ -262,21 +287,23 @@ double DiscMassTable::probability(double mx, double my, double sxx, double sxy, 
   const double excess = l_max - l_min;  // along the major axis u
   if (!(excess <= kMaxExcess * l_min)) return -1.0;
   if (excess <= 1e-12 * l_min) return std::clamp(isotropic(std::sqrt(mx * mx + my * my), sigma, R), 0.0, 1.0);
+  if (points <= 0) points = points_for(excess / l_min);
+  const std::size_t half = static_cast<std::size_t>(std::clamp(points / 2, 1, 5));
   // Major eigenvector from the better-conditioned row of S − λ_max I.
   double ux = sxy, uy = l_max - sxx;
   if (std::abs(l_max - syy) > std::abs(uy)) {
     ux = l_max - syy;
     uy = sxy;
   }
-  const double n = 1.0 / std::hypot(ux, uy), se = std::sqrt(excess);
-  ux *= n * se;
-  uy *= n * se;
+  const double n = std::sqrt(excess / (ux * ux + uy * uy));
+  ux *= n;
+  uy *= n;
   // d = x + e·u, x ~ N(μ, λ_min I), e ~ N(0, excess): the isotropic mass averaged
   // over e; σ, hence the table column, is the same for every node.
   const Column c = column(sigma, R);
   const double inv = 1.0 / sigma;
   double p = 0.0;
-  for (std::size_t k = 0; k < kGhNode.size(); ++k) {
+  for (std::size_t k = kGhFirst[half - 1]; k < kGhFirst[half - 1] + half; ++k) {
     const double z = kGhNode[k];
     const double ax = mx + z * ux, ay = my + z * uy, bx = mx - z * ux, by = my - z * uy;
     p += kGhWeight[k] * (lookup((std::sqrt(ax * ax + ay * ay) - R) * inv, c) + lookup((std::sqrt(bx * bx + by * by) - R) * inv, c));

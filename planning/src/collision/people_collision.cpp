@@ -13,8 +13,10 @@ namespace carenav::planning {
 namespace {
 
 /// Largest and smallest eigenvalues of a symmetric 2×2 matrix, closed form.
-double max_eigenvalue(double a, double b, double c) { return 0.5 * (a + c) + std::hypot(0.5 * (a - c), b); }
-double min_eigenvalue(double a, double b, double c) { return 0.5 * (a + c) - std::hypot(0.5 * (a - c), b); }
+/// (hypot's overflow guard is not needed for covariances in metres² and costs.)
+double half_spread(double a, double b, double c) { return std::sqrt(0.25 * (a - c) * (a - c) + b * b); }
+double max_eigenvalue(double a, double b, double c) { return 0.5 * (a + c) + half_spread(a, b, c); }
+double min_eigenvalue(double a, double b, double c) { return 0.5 * (a + c) - half_spread(a, b, c); }
 
 /// Squared distance from (x, y) to the box [x0, x1] × [y0, y1] (0 inside).
 double box_distance2(double x, double y, const double* box) {
@@ -62,6 +64,7 @@ PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int
   chunk_ = std::max(max_trajectories, 1);
   const std::size_t m = static_cast<std::size_t>(chunk_) * static_cast<std::size_t>(steps_);
   for (auto* a : {&px_, &py_, &rxx_, &rxy_, &ryy_, &surv_}) a->assign(m, 0.0);
+  chunk_index_.assign(static_cast<std::size_t>(chunk_), 0);
   box_.assign(static_cast<std::size_t>(steps_) * 5, 0.0);
   // Q(z) = negligible_probability: a Gaussian along any direction puts less mass
   // than that more than z σ beyond its mean.
@@ -70,6 +73,7 @@ PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int
   state_.resize(static_cast<std::size_t>(max_people_));
   radius_.assign(static_cast<std::size_t>(max_people_), 0.0);
   beyond_.resize(static_cast<std::size_t>(std::ceil(cfg_.unexplored_max_s / kBeyondStep)) + 2);
+  step_moments_.resize(static_cast<std::size_t>(steps_));
 }
 
 IntentionMoments PeopleCollisionModel::beyond_moments(double tau) const {
@@ -93,6 +97,8 @@ void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, doubl
   for (std::size_t n = 0; n < beyond_.size(); ++n) {
     beyond_[n] = moments_at(time_offset_ + horizon + static_cast<double>(n) * kBeyondStep);
   }
+  // The moments depend on the step's time only: once per step, not per person.
+  for (int k = 0; k < steps_; ++k) step_moments_[static_cast<std::size_t>(k)] = moments_at(time_offset_ + (k + 1) * dt_);
   for (const PersonEstimate& pe : people) {
     if (n_people_ >= max_people_) {
       ++skipped_;
@@ -120,8 +126,7 @@ void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, doubl
     state_[uj] = x;
     radius_[uj] = std::max(pe.radius, 0.0);
     for (int k = 0; k < steps_; ++k) {
-      const double t = time_offset_ + (k + 1) * dt_;
-      const Gaussian2 g = predict_position(x, moments_at(t), cfg_.q);
+      const Gaussian2 g = predict_position(x, step_moments_[static_cast<std::size_t>(k)], cfg_.q);
       const std::size_t a = at(n_people_, k);
       mx_[a] = g.mean.x();
       my_[a] = g.mean.y();
@@ -171,7 +176,7 @@ double PeopleCollisionModel::pair_probability(double dx, double dy, double sxx, 
   return gaussian_disc_probability({dx, dy}, S, R);
 }
 
-void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, int i0, int n, const Pose2& start,
+void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* idx, int n, const Pose2& start,
                                           const PoseCovariance& P0, double robot_radius, std::span<double> p_step) {
   const int steps = std::min(steps_, b.steps);
   const auto un = static_cast<std::size_t>(n);
@@ -184,9 +189,9 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, int i0, int 
     box[4] = 0.0;
   }
   for (int i = 0; i < n; ++i) {
-    const double v = std::abs(b.v[static_cast<std::size_t>(i0 + i)]);
+    const double v = std::abs(b.v[static_cast<std::size_t>(idx[i])]);
     for (int k = 0; k < steps; ++k) {
-      const std::size_t src = b.at(i0 + i, k), dst = static_cast<std::size_t>(k) * un + static_cast<std::size_t>(i);
+      const std::size_t src = b.at(idx[i], k), dst = static_cast<std::size_t>(k) * un + static_cast<std::size_t>(i);
       const double x = b.x[src], y = b.y[src];
       const Eigen::Matrix2d Sr = robot_position_covariance(P0, x - start.x, y - start.y, v * (k + 1) * b.dt, cfg_.robot);
       px_[dst] = x;
@@ -245,7 +250,7 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, int i0, int 
   }
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k < b.steps; ++k) {
-      p_step[b.at(i0 + i, k)] =
+      p_step[b.at(idx[i], k)] =
           k < steps ? 1.0 - surv_[static_cast<std::size_t>(k) * un + static_cast<std::size_t>(i)] : 0.0;
     }
   }
@@ -253,7 +258,7 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, int i0, int 
 
 void PeopleCollisionModel::evaluate(const TrajectoryBatch& b, const Pose2& start, const PoseCovariance& P0_in,
                                     double robot_radius, bool unexplored, std::span<double> p_step,
-                                    std::span<double> p_beyond) {
+                                    std::span<double> p_beyond, std::span<const std::uint8_t> only) {
   last_integrals_ = 0;
   last_quadratures_ = 0;
   last_table_ = 0;
@@ -268,13 +273,26 @@ void PeopleCollisionModel::evaluate(const TrajectoryBatch& b, const Pose2& start
     }
   }
   const int steps = std::min(steps_, b.steps);
-  for (int i0 = 0; i0 < b.count; i0 += chunk_) {
-    evaluate_chunk(b, i0, std::min(chunk_, b.count - i0), start, P0, robot_radius, p_step);
+  const bool masked = !only.empty();
+  const auto wanted = [&](int i) { return !masked || (static_cast<std::size_t>(i) < only.size() && only[static_cast<std::size_t>(i)]); };
+  // Chunks of the wanted trajectories' indices (the others cost nothing: 0).
+  int n = 0;
+  for (int i = 0; i < b.count; ++i) {
+    if (!wanted(i)) {
+      for (int k = 0; k < b.steps; ++k) p_step[b.at(i, k)] = 0.0;
+      continue;
+    }
+    chunk_index_[static_cast<std::size_t>(n++)] = i;
+    if (n == chunk_) {
+      evaluate_chunk(b, chunk_index_.data(), n, start, P0, robot_radius, p_step);
+      n = 0;
+    }
   }
+  if (n > 0) evaluate_chunk(b, chunk_index_.data(), n, start, P0, robot_radius, p_step);
   for (int i = 0; i < b.count; ++i) {
     const double v = b.v[static_cast<std::size_t>(i)];
     double beyond = 0.0;
-    if (unexplored && n_people_ > 0 && b.steps > 0) {
+    if (unexplored && n_people_ > 0 && b.steps > 0 && wanted(i)) {
       // The earliest time after the horizon at which each person could touch the
       // robot if it kept its command: both the gap along the robot's heading and
       // the gap across it must close, the person at most at max_person_speed.

@@ -75,7 +75,8 @@ CollisionProbabilityCritic::CollisionProbabilityCritic(const CollisionProbabilit
       p_beyond_(static_cast<std::size_t>(max_trajectories), 0.0),
       risk_(static_cast<std::size_t>(max_trajectories), 0.0) {}
 
-void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticContext& ctx) {
+void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticContext& ctx,
+                                         std::span<const std::uint8_t> valid) {
   risk_batch_ = nullptr;
   risk_count_ = 0;
   if (static_cast<std::size_t>(b.count) > risk_.size() ||
@@ -93,7 +94,8 @@ void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticC
   } else {
     people_.predict(world.people, age);
   }
-  people_.evaluate(b, ctx.X_map_base, P0, robot_radius_, cfg_.unexplored, p_step, p_beyond);
+  // Trajectories already rejected (e.g. by the footprint check) are not scored.
+  people_.evaluate(b, ctx.X_map_base, P0, robot_radius_, cfg_.unexplored, p_step, p_beyond, valid);
   if (cfg_.static_obstacles && ctx.nf != nullptr) {
     const ObstacleView obs(world.costmap, ctx.nf->grid());
     if (obs.costmap_ok()) static_.accumulate(b, ctx.X_map_base, P0, obs, world.costmap, p_step);
@@ -125,7 +127,7 @@ void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticC
 int CollisionProbabilityCritic::reject(const TrajectoryBatch& b, const CriticContext& ctx, std::span<std::uint8_t> valid) {
   ++stats_.calls;
   fallback_ = false;
-  compute(b, ctx);
+  compute(b, ctx, valid);
   if (risk_batch_ != &b) return 0;
   int best = -1, candidates = 0, above = 0;
   for (int i = 0; i < b.count; ++i) {

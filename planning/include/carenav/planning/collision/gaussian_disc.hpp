@@ -6,6 +6,7 @@
 // disc has a four-term series that needs no eigen-decomposition (the planner's
 // hot path calls it directly, see people_collision.cpp).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -86,8 +87,17 @@ class DiscMassTable {
   static const DiscMassTable& instance();
 
   /// P(|d| < R), d ~ N((mx, my), [sxx sxy; sxy syy]), or −1 outside the regime.
-  /// Real-time safe.
+  /// The Gauss–Hermite order follows the anisotropy (points_for). Real-time safe.
   double probability(double mx, double my, double sxx, double sxy, double syy, double R) const;
+  /// The same with a fixed number of Gauss–Hermite points (2, 4, 6, 8 or 10; 0:
+  /// points_for): how the orders' regimes were chosen, and their test.
+  double probability(double mx, double my, double sxx, double sxy, double syy, double R, int points) const;
+  /// Gauss–Hermite points for excess = λ_max/λ_min − 1: the smallest rule whose
+  /// error stays within the 10-point rule's worst (1.0e-4, at the largest excess)
+  /// over the test grid (test_gaussian_disc).
+  static int points_for(double excess_ratio);
+  /// Largest excess ratio for 2, 4, 6 and 8 points (above: 10).
+  static constexpr std::array<double, 4> kPointsBelow{0.04, 0.35, 0.8, 1.3};
   /// The isotropic mass at distance rho, standard deviation sigma (kSMin·R ≤
   /// sigma < kDiscSeriesSigma·R).
   double isotropic(double rho, double sigma, double R) const;

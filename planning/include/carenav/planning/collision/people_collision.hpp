@@ -62,14 +62,16 @@ class PeopleCollisionModel {
   /// Real-time safe.
   void predict(std::span<const PersonEstimate> people, double time_offset_s);
 
-  /// For every trajectory of `batch` (valid or not): the collision probability
-  /// of each step with anyone, p_step[i·steps + k] = 1 − Π_j (1 − P_ijk), and the
-  /// probability at the earliest possible later contact, p_beyond[i] (0 when
-  /// `unexplored` is false). `start`: the pose the trajectories start from,
-  /// `P0` its covariance; `robot_radius`: the footprint's circumscribed radius.
-  /// Real-time safe.
+  /// For every trajectory of `batch`: the collision probability of each step
+  /// with anyone, p_step[i·steps + k] = 1 − Π_j (1 − P_ijk), and the probability
+  /// at the earliest possible later contact, p_beyond[i] (0 when `unexplored` is
+  /// false). `start`: the pose the trajectories start from, `P0` its covariance;
+  /// `robot_radius`: the footprint's circumscribed radius. `only`, if not empty:
+  /// just the trajectories i with only[i] ≠ 0 (those still valid), the others
+  /// get 0. Real-time safe.
   void evaluate(const TrajectoryBatch& batch, const Pose2& start, const PoseCovariance& P0, double robot_radius,
-                bool unexplored, std::span<double> p_step, std::span<double> p_beyond);
+                bool unexplored, std::span<double> p_step, std::span<double> p_beyond,
+                std::span<const std::uint8_t> only = {});
 
   int people() const { return n_people_; }
   /// Predicted position of person j at step k (after predict()).
@@ -89,8 +91,8 @@ class PeopleCollisionModel {
   /// the unexplored times need them per trajectory and person.
   IntentionMoments beyond_moments(double tau) const;
   static constexpr double kBeyondStep = 0.05;  ///< s between table entries
-  /// One chunk of trajectories [i0, i0 + n) of the batch.
-  void evaluate_chunk(const TrajectoryBatch& b, int i0, int n, const Pose2& start, const PoseCovariance& P0,
+  /// One chunk of the batch's trajectories: idx[0 .. n).
+  void evaluate_chunk(const TrajectoryBatch& b, const int* idx, int n, const Pose2& start, const PoseCovariance& P0,
                       double robot_radius, std::span<double> p_step);
   /// Disc mass of N((dx, dy), S) for contact radius R: 0 under the bound, else the
   /// series or the quadrature. Real-time safe.
@@ -110,6 +112,7 @@ class PeopleCollisionModel {
   // survival probability at [k·chunk + i].
   int chunk_ = 0;
   std::vector<double> px_, py_, rxx_, rxy_, ryy_, surv_;
+  std::vector<int> chunk_index_;  ///< the chunk's trajectory indices
   std::vector<double> box_;  ///< per step: x0, y0, x1, y1, σ_max of the robot
   double z_negligible_ = 0.0;  ///< the strip bound's z for negligible_probability
   const DiscMassTable* table_ = nullptr;  ///< built at construction, not on the real-time path
@@ -117,6 +120,7 @@ class PeopleCollisionModel {
   std::vector<PersonState4> state_;
   std::vector<double> radius_;
   std::vector<IntentionMoments> beyond_;  ///< at T + n·kBeyondStep, T the horizon
+  std::vector<IntentionMoments> step_moments_;  ///< at each step's time
   double time_offset_ = 0.0;
   int n_people_ = 0;
   std::uint64_t skipped_ = 0, repaired_ = 0, last_integrals_ = 0, last_quadratures_ = 0, last_table_ = 0;

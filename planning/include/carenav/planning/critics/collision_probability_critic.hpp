@@ -69,7 +69,8 @@ class CollisionProbabilityCritic final : public Critic {
   const Stats& stats() const { return stats_; }
 
  private:
-  void compute(const TrajectoryBatch& batch, const CriticContext& ctx);
+  /// Risks of the trajectories still `valid` (the others are never chosen).
+  void compute(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid);
 
   CollisionProbabilityConfig cfg_;
   double robot_radius_;
