@@ -18,6 +18,7 @@
 #include "carenav/eval/episode.hpp"
 #include "carenav/eval/metrics.hpp"
 #include "carenav/eval/scenario.hpp"
+#include "carenav/eval/suite.hpp"
 #include "carenav/rt/controller.hpp"
 
 namespace carenav::eval {
@@ -166,6 +167,34 @@ TEST(Episode, RecordedDistanceAgreesWithTheSimulator) {
     EXPECT_GT(m.path_ratio, 0.98);
     EXPECT_LT(m.path_ratio, 1.5);
   }
+}
+
+TEST(Episode, ContactSpeedSaysWhetherTheRobotWasStanding) {
+  // A run turned into a person collision at sample k: the metric is the recorded
+  // true speed there, and the aggregate counts the standing contacts.
+  const Scenario s = load_scenario(kData / "tiny_corridor.yaml");
+  const rt::ControllerConfig cfg = instantiate(s, {});
+  rt::Controller c(cfg);
+  rt::RunResult r = c.run({});
+  ASSERT_GT(r.recording.times.size(), 20u);
+  EXPECT_TRUE(std::isnan(compute_metrics(cfg, c.map(), r).contact_speed_mps)) << "no collision, no contact speed";
+  const std::size_t k = 10;
+  r.outcome = rt::Outcome::Collision;
+  hal::sim::CollisionEvent ev;
+  ev.kind = hal::sim::CollisionKind::Person;
+  ev.person_id = 1;
+  ev.t = r.recording.times[k] + 1;  // just after the sample
+  r.collisions = {ev};
+  r.recording.twist[k].v = -0.4;
+  const EpisodeMetrics moving = compute_metrics(cfg, c.map(), r);
+  EXPECT_EQ(moving.outcome, EpisodeOutcome::CollisionPerson);
+  EXPECT_DOUBLE_EQ(moving.contact_speed_mps, 0.4);
+  r.recording.twist[k].v = 0.0;
+  const EpisodeMetrics standing = compute_metrics(cfg, c.map(), r);
+  EXPECT_DOUBLE_EQ(standing.contact_speed_mps, 0.0);
+  const Aggregate a = aggregate({&moving, &standing, &standing});
+  EXPECT_EQ(a.counts[static_cast<std::size_t>(EpisodeOutcome::CollisionPerson)], 3u);
+  EXPECT_EQ(a.person_contacts_standing, 2u);
 }
 
 }  // namespace

@@ -74,6 +74,14 @@ EpisodeMetrics compute_metrics(const rt::ControllerConfig& cfg, const OccupancyG
   StallThresholds th;
   th.goal_tolerance = cfg.planner.dwa.goal_tolerance;
   m.stalled_s = stalled_time(t, rec.robot, rec.twist, goal, th);
+  m.contact_speed_mps = kNaN;
+  if (m.outcome == EpisodeOutcome::CollisionPerson && !r.collisions.empty() && !t.empty()) {
+    // The last recorded sample at or before the contact (the recording's period).
+    const double tc = to_seconds(r.collisions.front().t);
+    const auto it = std::upper_bound(t.begin(), t.end(), tc);
+    const std::size_t k = it == t.begin() ? 0 : static_cast<std::size_t>(it - t.begin()) - 1;
+    if (k < v.size()) m.contact_speed_mps = std::abs(v[k]);
+  }
   // Geometric shortest path to the edge of the goal region: the run succeeds
   // goal_tolerance before the goal itself.
   const double to_goal = paths != nullptr ? paths->length(cfg.start.translation(), goal)

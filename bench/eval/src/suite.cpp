@@ -39,6 +39,9 @@ Aggregate aggregate(const std::vector<const EpisodeMetrics*>& eps) {
   std::vector<double> ttg;
   for (const auto* e : eps) {
     ++a.counts[static_cast<std::size_t>(e->outcome)];
+    if (e->outcome == EpisodeOutcome::CollisionPerson && e->contact_speed_mps < kStandingContactSpeed) {
+      ++a.person_contacts_standing;
+    }
     if (e->outcome == EpisodeOutcome::Success && std::isfinite(e->time_to_goal_s)) ttg.push_back(e->time_to_goal_s);
   }
   for (std::size_t i = 0; i < a.counts.size(); ++i) a.wilson[i] = wilson_interval(a.counts[i], a.n);

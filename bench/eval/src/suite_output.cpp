@@ -37,6 +37,7 @@ Json metrics_json(const EpisodeMetrics& m) {
   j["jerk_mean"] = num(m.jerk_mean);
   j["jerk_max"] = num(m.jerk_max);
   j["stalled_s"] = num(m.stalled_s);
+  j["contact_speed_mps"] = num(m.contact_speed_mps);
   return j;
 }
 
@@ -51,6 +52,7 @@ Json aggregate_json(const Aggregate& a) {
                            {"wilson95", {a.wilson[i].lo, a.wilson[i].hi}}};
   }
   j["outcomes"] = rates;
+  j["person_collisions_robot_standing"] = a.person_contacts_standing;
   j["time_to_goal_s"] = {{"median", num(a.ttg_median)}, {"q1", num(a.ttg_q1)}, {"q3", num(a.ttg_q3)}};
   j["mean"] = {{"path_length_m", num(a.path_length_m)},
                {"path_ratio", num(a.path_ratio)},
@@ -75,9 +77,14 @@ std::string pct_of(double share) { return std::isfinite(share) ? fmt(1, 100.0 * 
 
 std::string pct(const Aggregate& a, EpisodeOutcome o) { return fmt(0, 100.0 * a.rate(o)); }
 
+/// Share of all episodes that ended with a person touching a standing robot.
+std::string standing_pct(const Aggregate& a) {
+  return a.n == 0 ? "–" : fmt(0, 100.0 * static_cast<double>(a.person_contacts_standing) / static_cast<double>(a.n));
+}
+
 std::string table(const std::vector<std::string>& planners, const std::vector<Aggregate>& rows) {
   std::ostringstream os;
-  os << "| planner | n | success % [95 % CI] | person coll. % | wall coll. % | timeout % | stuck % | error % "
+  os << "| planner | n | success % [95 % CI] | person coll. % (robot standing) | wall coll. % | timeout % | stuck % | error % "
         "| time to goal s, median [IQR] | path ratio | min dist. m | time < 0.45 m | time < 1.2 m | jerk m/s³ mean / max "
         "| stalled s |\n";
   os << "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
@@ -86,7 +93,8 @@ std::string table(const std::vector<std::string>& planners, const std::vector<Ag
     const Interval w = a.wilson[static_cast<std::size_t>(EpisodeOutcome::Success)];
     os << "| " << planners[p] << " | " << a.n << " | " << pct(a, EpisodeOutcome::Success) << " ["
        << fmt(0, 100.0 * w.lo) << "–" << fmt(0, 100.0 * w.hi) << "] | "
-       << pct(a, EpisodeOutcome::CollisionPerson) << " | " << pct(a, EpisodeOutcome::CollisionWall) << " | "
+       << pct(a, EpisodeOutcome::CollisionPerson) << " (" << standing_pct(a) << ") | "
+       << pct(a, EpisodeOutcome::CollisionWall) << " | "
        << pct(a, EpisodeOutcome::Timeout) << " | " << pct(a, EpisodeOutcome::Stuck) << " | "
        << pct(a, EpisodeOutcome::Error) << " | "
        << (std::isfinite(a.ttg_median) ? fmt(1, a.ttg_median) + " [" + fmt(1, a.ttg_q1) + "–" + fmt(1, a.ttg_q3) + "]" : "–")

@@ -34,7 +34,14 @@ struct EpisodeMetrics {
   double jerk_mean = 0.0;           ///< m/s³
   double jerk_max = 0.0;            ///< m/s³
   double stalled_s = 0.0;
+  /// The robot's true speed when it first touched a person (NaN unless the outcome
+  /// is CollisionPerson). In scenarios where people ignore the robot, contact at a
+  /// standstill means someone walked into a stopped robot.
+  double contact_speed_mps = 0.0;
 };
+
+/// Below this speed (m/s) at contact the robot counts as standing (README).
+inline constexpr double kStandingContactSpeed = 0.05;
 
 /// Ground truth kept for the pictures (first few episodes only).
 struct EpisodeTrace {

@@ -38,6 +38,8 @@ struct Aggregate {
   // Means over the episodes where the metric is defined (NaN if none):
   double path_length_m = 0.0, path_ratio = 0.0, min_person_distance_m = 0.0, share_within_045 = 0.0,
          share_within_12 = 0.0, jerk_mean = 0.0, jerk_max = 0.0, stalled_s = 0.0;
+  /// Person collisions with the robot standing (contact_speed_mps < kStandingContactSpeed).
+  std::size_t person_contacts_standing = 0;
   double rate(EpisodeOutcome o) const {
     return n == 0 ? 0.0 : static_cast<double>(counts[static_cast<std::size_t>(o)]) / static_cast<double>(n);
   }
