@@ -6,6 +6,8 @@ add_library(carenav_eval STATIC
   src/episode.cpp
   src/suite.cpp
   src/suite_output.cpp
+  src/plot_canvas.cpp
+  src/explain.cpp src/explain_frames.cpp src/explain_cli.cpp
   src/cli.cpp
   src/motion.cpp
   src/motion_kstudy.cpp

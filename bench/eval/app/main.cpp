@@ -1,5 +1,5 @@
 // carenav-eval: the evaluations of bench/ (DESIGN §2). Subcommands: `scenarios`
-// (navigation suite), `tracking` and `tracking-sim` (people trackers on recorded or
+// (navigation suite), `explain` (one of its episodes, why it failed), `tracking` and `tracking-sim` (people trackers on recorded or
 // simulated scans) and `motion` (people motion model against pedestrian trajectories).
 #include <unistd.h>
 
@@ -18,6 +18,7 @@
 
 #include "carenav/core/validation.hpp"
 #include "carenav/eval/cli.hpp"
+#include "carenav/eval/explain_cli.hpp"
 #include "carenav/eval/motion_cli.hpp"
 #include "carenav/eval/suite.hpp"
 #include "carenav/eval/tracking_sim.hpp"  // tracking-sim
@@ -137,6 +138,13 @@ int run_tracking_sim_command(const std::vector<std::string>& args) {
   const char* env = std::getenv("CARENAV_DATA_DIR");
   return run_tracking_sim(args, env != nullptr && *env != '\0' ? fs::path(env) : fs::path(CARENAV_SHARED_DATA_DIR));
 }
+// explain: one episode of the suite, with its log, frames and a reading (issue 6).
+int run_explain(const std::vector<std::string>& args) {
+  CliDefaults d;
+  const char* env = std::getenv("CARENAV_DATA_DIR");
+  d.data_dir = env != nullptr && *env != '\0' ? fs::path(env) : fs::path(CARENAV_SHARED_DATA_DIR);
+  return run_explain_command(args, d, std::cout, std::cerr);
+}
 // --- tracking (issue 5) ---
 int run_tracking(const std::vector<std::string>& args) {
   const char* env = std::getenv("CARENAV_DATA_DIR");
@@ -192,6 +200,7 @@ struct Subcommand {
 };
 constexpr Subcommand kSubcommands[] = {
     {"scenarios", "navigation quality over randomised scenarios, planners side by side", run_scenarios},
+    {"explain", "one episode of the suite again, with its MCAP log, config, PNG frames and explain.md", run_explain},
     {"motion", "people motion model (cv, fixed beta, marginal, stationary) against pedestrian trajectories",
      [](const std::vector<std::string>& a) { return run_motion_command(a, std::cout, std::cerr); }},
     {"tracking-sim", "simulated laser data sets with truth from ETH/UCY trajectories", run_tracking_sim_command},

@@ -85,13 +85,15 @@ EpisodeMetrics compute_metrics(const rt::ControllerConfig& cfg, const OccupancyG
   return m;
 }
 
-EpisodeMetrics run_episode(const rt::ControllerConfig& cfg, EpisodeTrace* trace, const ShortestPath* paths) {
+EpisodeMetrics run_episode(const rt::ControllerConfig& cfg, EpisodeTrace* trace, const ShortestPath* paths,
+                           EpisodeRecording* recording) {
   EpisodeMetrics m;
   try {
     rt::Controller controller(cfg);
     rt::RunOptions options;
     options.realtime = false;
-    const rt::RunResult r = controller.run(options);
+    if (recording != nullptr) options.log_file = recording->log_file;
+    rt::RunResult r = controller.run(options);
     m = compute_metrics(cfg, controller.map(), r, paths);
     if (trace != nullptr) {
       trace->robot.clear();
@@ -100,6 +102,10 @@ EpisodeMetrics run_episode(const rt::ControllerConfig& cfg, EpisodeTrace* trace,
       trace->start = cfg.start.translation();
       if (!cfg.goals.empty()) trace->goal = {cfg.goals.back().x, cfg.goals.back().y};
       trace->outcome = m.outcome;
+    }
+    if (recording != nullptr) {
+      recording->result = std::move(r);
+      recording->ran = true;
     }
   } catch (const std::exception& e) {
     m = EpisodeMetrics{};

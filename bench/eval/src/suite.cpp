@@ -77,6 +77,16 @@ std::vector<fs::path> expand_suite(const std::vector<fs::path>& suite) {
   return files;
 }
 
+EpisodeSpec suite_episode_spec(const SuiteOptions& options, std::size_t episode, const PlannerSpec* planner) {
+  return EpisodeSpec{options.seed, episode, options.data_dir, planner, options.perception};
+}
+
+std::string skip_reason(const Scenario& s, const fs::path& data_dir) {
+  const auto missing = missing_requirements(s, data_dir);
+  if (missing.empty()) return {};
+  return "missing data file " + missing.front().string() + " (set --data DIR or CARENAV_DATA_DIR)";
+}
+
 SuiteResult run_suite(const SuiteOptions& options,
                       const std::function<void(std::size_t, std::size_t, double)>& progress) {
   SuiteResult result;
@@ -96,10 +106,7 @@ SuiteResult run_suite(const SuiteOptions& options,
     if (!names.insert(run.scenario.name).second) {
       throw ConfigError(file.string() + ": scenario.name = " + run.scenario.name + ": must be unique in the suite");
     }
-    const auto missing = missing_requirements(run.scenario, options.data_dir);
-    if (!missing.empty()) {
-      run.skipped = "missing data file " + missing.front().string() + " (set --data DIR or CARENAV_DATA_DIR)";
-    }
+    run.skipped = skip_reason(run.scenario, options.data_dir);
     result.scenarios.push_back(std::move(run));
   }
   if (result.scenarios.empty()) throw ConfigError("--suite: no scenario files");
@@ -127,7 +134,7 @@ SuiteResult run_suite(const SuiteOptions& options,
         job.scenario = s;
         job.planner = p;
         job.episode = e;
-        EpisodeSpec spec{options.seed, e, options.data_dir, planners[p], options.perception};
+        const EpisodeSpec spec = suite_episode_spec(options, e, planners[p]);
         if (e == 0) {
           job.cfg = instantiate(run.scenario, spec);  // throws: a bad scenario stops the suite
           if (p == 0) {

@@ -10,6 +10,7 @@
 
 #include "carenav/eval/suite.hpp"
 #include "carenav/hal/map/map_file.hpp"
+#include "plot_canvas.hpp"
 
 namespace carenav::eval {
 namespace {
@@ -100,58 +101,8 @@ std::string table(const std::vector<std::string>& planners, const std::vector<Ag
 
 // --- pictures ----------------------------------------------------------------
 
-struct Canvas {
-  cv::Mat img;
-  GridGeometry g;
-  int scale = 1;
-  cv::Point px(double x, double y) const {
-    auto clamp = [](double v, double lim) { return std::isfinite(v) ? std::clamp(v, -lim, 2.0 * lim) : -lim; };
-    const double u = clamp((x - g.origin_x) / g.resolution * scale, img.cols);
-    const double w = clamp((g.size_y() - (y - g.origin_y)) / g.resolution * scale, img.rows);
-    return {static_cast<int>(u), static_cast<int>(w)};
-  }
-};
-
-Canvas draw_map(const OccupancyGrid& map) {
-  Canvas c;
-  c.g = map.geometry;
-  c.scale = std::max(1, 1200 / std::max(c.g.width, c.g.height));
-  c.img = cv::Mat(c.g.height * c.scale, c.g.width * c.scale, CV_8UC3);
-  for (int cy = 0; cy < c.g.height; ++cy) {
-    for (int cx = 0; cx < c.g.width; ++cx) {
-      const auto v = map.at(cx, cy);
-      const cv::Vec3b col = v == kCellFree ? cv::Vec3b(250, 250, 250) : v == kCellOccupied ? cv::Vec3b(40, 40, 40)
-                                                                                            : cv::Vec3b(190, 190, 190);
-      c.img(cv::Rect(cx * c.scale, (c.g.height - 1 - cy) * c.scale, c.scale, c.scale)).setTo(col);
-    }
-  }
-  return c;
-}
-
 // One colour per planner (BGR), fixed so that pictures are comparable between runs.
 const cv::Scalar kPlannerColours[] = {{200, 60, 20}, {20, 120, 230}, {40, 160, 40}, {160, 50, 160}, {20, 20, 160}};
-
-cv::Scalar outcome_colour(EpisodeOutcome o) {
-  switch (o) {
-    case EpisodeOutcome::Success: return {80, 170, 60};
-    case EpisodeOutcome::CollisionPerson: return {40, 40, 220};
-    case EpisodeOutcome::CollisionWall: return {30, 30, 120};
-    case EpisodeOutcome::Timeout: return {30, 160, 240};
-    case EpisodeOutcome::Stuck: return {170, 80, 150};
-    case EpisodeOutcome::Error: return {150, 150, 150};
-  }
-  return {0, 0, 0};
-}
-
-bool write_png(const cv::Mat& img, const std::filesystem::path& file, std::string& error) {
-  try {
-    if (cv::imwrite(file.string(), img)) return true;
-    error = "cannot write " + file.string();
-  } catch (const cv::Exception& e) {
-    error = "cannot write " + file.string() + ": " + e.what();
-  }
-  return false;
-}
 
 bool trajectories_png(const SuiteResult& r, const ScenarioRun& run, const std::filesystem::path& file,
                       std::string& error) {

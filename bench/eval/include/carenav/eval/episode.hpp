@@ -2,6 +2,7 @@
 // One episode of the suite: run the controller deterministically on an
 // instantiated configuration and turn its ground truth into metrics.
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -57,9 +58,18 @@ double shortest_path_radius(const rt::ControllerConfig& cfg);
 EpisodeMetrics compute_metrics(const rt::ControllerConfig& cfg, const OccupancyGrid& map, const rt::RunResult& r,
                                const ShortestPath* paths = nullptr);
 
+/// What `carenav-eval explain` keeps of an episode besides its metrics.
+struct EpisodeRecording {
+  std::filesystem::path log_file;  ///< in: the controller's MCAP log to write (empty: none)
+  rt::RunResult result;            ///< out: the controller's whole result (default if it could not be built)
+  bool ran = false;                ///< out: the controller was built and ran
+};
+
 /// Builds and runs the controller (deterministic, single-threaded). A configuration
 /// error (e.g. a drawn start inside a wall) gives outcome Error with the message.
-/// `trace` and `paths` (as for compute_metrics) may be null. Not real-time safe.
-EpisodeMetrics run_episode(const rt::ControllerConfig& cfg, EpisodeTrace* trace, const ShortestPath* paths = nullptr);
+/// `trace`, `paths` (as for compute_metrics) and `recording` may be null; the log
+/// does not change the run. Not real-time safe.
+EpisodeMetrics run_episode(const rt::ControllerConfig& cfg, EpisodeTrace* trace, const ShortestPath* paths = nullptr,
+                           EpisodeRecording* recording = nullptr);
 
 }  // namespace carenav::eval

@@ -66,6 +66,12 @@ struct SuiteResult {
 /// ConfigError if a path does not exist or a folder holds none.
 std::vector<std::filesystem::path> expand_suite(const std::vector<std::filesystem::path>& suite);
 
+/// How the suite makes episode `episode` of a scenario with `planner`: the one place
+/// `scenarios` and `explain` take the seed, data folder and perception from.
+EpisodeSpec suite_episode_spec(const SuiteOptions& options, std::size_t episode, const PlannerSpec* planner);
+/// Why the suite skips `s` (its `requires` data is missing), or empty if it can run.
+std::string skip_reason(const Scenario& s, const std::filesystem::path& data_dir);
+
 /// Loads and validates every scenario (episode 0 of each, with each planner,
 /// including building the controller), then runs everything. Throws ConfigError
 /// before running anything if a scenario or option is bad. `progress` receives
