@@ -19,3 +19,7 @@ carenav_test(test_eval_tracking_protocol SOURCES test_tracking_protocol.cpp LIBS
 carenav_test(test_eval_tracking_run SOURCES test_tracking_run.cpp LIBS nlohmann_json::nlohmann_json LABELS eval)
 target_compile_definitions(test_eval_tracking_run PRIVATE CARENAV_EVAL_BIN="$<TARGET_FILE:carenav-eval>")
 add_dependencies(test_eval_tracking_run carenav-eval)
+# explain (issue 6)
+carenav_test(test_eval_explain SOURCES test_explain.cpp LIBS carenav::eval nlohmann_json::nlohmann_json yaml-cpp LABELS eval)
+target_compile_definitions(test_eval_explain PRIVATE CARENAV_EVAL_BIN="$<TARGET_FILE:carenav-eval>")
+add_dependencies(test_eval_explain carenav-eval)
