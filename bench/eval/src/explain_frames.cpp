@@ -140,7 +140,7 @@ bool write_frames(const OccupancyGrid& map, const EpisodeView& ev, const std::ve
                      cv::MARKER_TILTED_CROSS, 28, 3, cv::LINE_AA);
     }
     // Title: time, outcome, nearest person; second line: the planner and a key.
-    cv::Mat img(c.img.rows + title_h, std::max(c.img.cols, 640), CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::Mat img(c.img.rows + title_h, std::max(c.img.cols, 860), CV_8UC3, cv::Scalar(255, 255, 255));
     c.img.copyTo(img(cv::Rect(0, title_h, c.img.cols, c.img.rows)));
     char line[256];
     std::snprintf(line, sizeof line, "t = %.2f s   outcome: %s at %.2f s   nearest person: %s", ev.time(k),
