@@ -139,6 +139,13 @@ TEST_F(ExplainTest, ConfigYamlReproducesTheLogByteForByte) {
   std::size_t with_trajectory = 0;
   for (const auto& c : cycles) with_trajectory += c.best.empty() ? 0u : 1u;
   EXPECT_GT(with_trajectory, cycles.size() / 2);
+  // A damaged log: what comes before the damage is read, the check says where it is.
+  std::ofstream(dir_ / "cut.mcap", std::ios::binary) << a.substr(0, a.size() / 2);
+  LogCheck cut;
+  const auto some = read_planner_cycles(dir_ / "cut.mcap", cut);
+  EXPECT_FALSE(cut.ok);
+  EXPECT_NE(cut.issues.find("offset"), std::string::npos) << cut.issues;
+  EXPECT_LT(some.size(), cycles.size());
 }
 
 TEST_F(ExplainTest, FirstFailureExplainsTheFirstEpisodeThatFailed) {
@@ -168,6 +175,34 @@ TEST_F(ExplainTest, FirstFailureExplainsTheFirstEpisodeThatFailed) {
   }
   EXPECT_NE(md.find("Time ran out at 1.50 s"), std::string::npos) << md;
   EXPECT_GT(count_frames(out / "frames"), 10u);  // 1.5 s at 0.1 s
+}
+
+TEST_F(ExplainTest, FirstFailureReportsAnEpisodeTheControllerRejects) {
+  // y = -50 is outside the map: that episode is an error in the suite, and here.
+  const fs::path scenario = write("off_map.yaml", "scenario: {name: off_map, base: " + kSim.string() +
+                                                      "}\nduration_s: 20\nstart: {x: 2.5, y: {choice: [10.0, -50.0]}, "
+                                                      "yaw_deg: 0}\ngoals: [{x: 6.0, y: 10.0}]\npeople: {walkers: []}\n");
+  const Scenario s = load_scenario(scenario);
+  const PlannerSpec planner = parse_planner("gdwa");
+  std::size_t expected = 99;
+  for (std::size_t e = 0; e < 12 && expected == 99; ++e) {
+    if (episode_tree(s, suite_episode_spec(SuiteOptions{}, e, &planner))["start"]["y"].as<double>() < 0) expected = e;
+  }
+  ASSERT_LT(expected, 12u);
+  ASSERT_GT(expected, 0u) << "episode 0 must build (the suite's rule), pick another layout";
+  const fs::path out = dir_ / "out";
+  std::string err;
+  ASSERT_EQ(run("explain --scenario " + scenario.string() + " --planner gdwa --first-failure --episodes 12 --quiet --out " +
+                    out.string(),
+                &err),
+            0)
+      << err;
+  const std::string md = slurp(out / "explain.md");
+  EXPECT_EQ(outcome_line(md), "error at 0.00");
+  EXPECT_NE(md.find("must lie inside map"), std::string::npos) << md;
+  EXPECT_FALSE(fs::exists(out / "episode.mcap"));
+  EXPECT_EQ(count_frames(out / "frames"), 0u);
+  EXPECT_TRUE(fs::exists(out / "config.yaml"));
 }
 
 TEST_F(ExplainTest, FirstFailureExitsThreeWhenEveryEpisodeSucceeds) {

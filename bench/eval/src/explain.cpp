@@ -24,8 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 /// v with `decimals` decimals; "–" when not defined.
 std::string fmt(int decimals, double v) {
   if (!std::isfinite(v)) return "–";
@@ -160,7 +158,8 @@ std::string markdown(const ExplainOptions& o, const Scenario& s, const PlannerSp
        << o.planner << " --episode " << r.episode << " --episodes " << o.episodes << " --seed " << o.seed
        << (o.perception.empty() ? "" : " --perception " + o.perception) << " --out " << o.out.string() << "\n";
   }
-  os << "# the controller alone, on the instantiated configuration (writes the same log):\n"
+  os << (ev.ran ? "# the controller alone, on the instantiated configuration (writes the same log):\n"
+                : "# the controller alone, on the instantiated configuration (rejects it the same way):\n")
      << "carenav --config " << (o.out / "config.yaml").string() << " --fast --log episode.mcap --summary run.json\n```\n\n";
 
   if (ev.ran && ev.samples() > 0) {
@@ -248,17 +247,23 @@ std::vector<PlannerCycle> read_planner_cycles(const fs::path& mcap, LogCheck& ch
     if (m.channel->topic == rt::telemetry::kTopicCmdVel) {
       rt::telemetry::CommandSample c;
       std::string error;
-      if (!rt::telemetry::decode_command(json, c, error)) return;  // the check below reports damage
+      if (!rt::telemetry::decode_command(json, c, error)) {
+        ++check.undecodable;
+        return;
+      }
       at[m.log_time] = cycles.size();
       cycles.push_back({to_seconds(c.stamp), c.v, c.w, c.status, {}});
     } else if (m.channel->topic == "/plan/local") {
-      const auto j = nlohmann::json::parse(json, nullptr, false);
-      if (j.is_discarded() || !j.contains("entities")) return;
-      for (const auto& e : j["entities"]) {
-        if (e.value("id", "") != "dwa/best" || !e.contains("lines") || e["lines"].empty()) continue;
-        std::vector<Eigen::Vector2d> pts;
-        for (const auto& p : e["lines"][0]["points"]) pts.emplace_back(p.value("x", kNaN), p.value("y", kNaN));
-        plans.emplace_back(m.log_time, std::move(pts));
+      try {
+        const auto j = nlohmann::json::parse(json);
+        for (const auto& e : j.at("entities")) {
+          if (e.value("id", "") != "dwa/best" || e.at("lines").empty()) continue;
+          std::vector<Eigen::Vector2d> pts;
+          for (const auto& p : e["lines"][0].at("points")) pts.emplace_back(p.at("x").get<double>(), p.at("y").get<double>());
+          plans.emplace_back(m.log_time, std::move(pts));
+        }
+      } catch (const nlohmann::json::exception&) {
+        ++check.undecodable;
       }
     }
   });
@@ -267,8 +272,12 @@ std::vector<PlannerCycle> read_planner_cycles(const fs::path& mcap, LogCheck& ch
     if (it != at.end()) cycles[it->second].best = std::move(pts);
   }
   check.messages = report.messages;
-  check.ok = report.ok() && report.data_crc_verified && report.summary_crc_verified;
-  check.issues = report.ok() ? (check.ok ? "" : "CRCs not verified\n") : report.describe(mcap);
+  check.ok = report.ok() && report.data_crc_verified && report.summary_crc_verified && check.undecodable == 0;
+  check.issues = report.ok() ? "" : report.describe(mcap);
+  if (report.ok() && !(report.data_crc_verified && report.summary_crc_verified)) check.issues += "CRCs not verified\n";
+  if (check.undecodable > 0) {
+    check.issues += std::to_string(check.undecodable) + " /cmd_vel or /plan/local messages could not be decoded\n";
+  }
   for (const auto& md : reader.metadata()) {
     if (md.name == rt::telemetry::kConfigMetadata) {
       const auto it = md.values.find("yaml");

@@ -168,8 +168,10 @@ int run_explain_command(const std::vector<std::string>& args, const CliDefaults&
   }
   out << "episode " << r.episode << ": " << to_string(r.metrics.outcome) << " at " << r.metrics.sim_time_s << " s; "
       << r.reading << "\n"
-      << "carenav-eval explain: " << r.frames << " frames, episode.mcap, config.yaml and explain.md in "
-      << o.out.string() << "\n";
+      << "carenav-eval explain: "
+      << (r.ran ? std::to_string(r.frames) + " frames, episode.mcap, config.yaml and explain.md"
+                : std::string("the controller could not be built (no log, no frames); config.yaml and explain.md"))
+      << " in " << o.out.string() << "\n";
   if (r.ran && !r.log.ok) {
     err << "carenav-eval explain: episode.mcap fails the log check:\n" << r.log.issues;
     return kExitFailure;

@@ -49,6 +49,7 @@ struct PlannerCycle {
 struct LogCheck {
   bool ok = false;          ///< complete, no issue, CRCs verified
   std::uint64_t messages = 0;
+  std::uint64_t undecodable = 0;  ///< /cmd_vel or /plan/local messages that did not decode (counted, skipped)
   std::string issues;       ///< McapReadReport::describe, empty when ok
   std::string config_yaml;  ///< the `carenav.config` metadata's configuration text
 };
