@@ -224,7 +224,7 @@ TEST_F(ExplainTest, BadInputExitsTwoNamingIt) {
   EXPECT_EQ(run("explain --scenario " + (dir_ / "nope.yaml").string() + " --planner gdwa", &err), 2);
   EXPECT_NE(err.find("nope.yaml: no such file"), std::string::npos) << err;
   EXPECT_EQ(run("explain --scenario " + scenario + " --planner nope", &err), 2);
-  EXPECT_NE(err.find("nope: unknown planner"), std::string::npos) << err;
+  EXPECT_NE(err.find("--planner nope: unknown planner (known: gdwa"), std::string::npos) << err;
   EXPECT_EQ(run("explain --scenario " + scenario + " --planner pa:bad_option", &err), 2);
   EXPECT_NE(err.find("must be key=value"), std::string::npos) << err;
   EXPECT_EQ(run("explain --scenario " + scenario + " --planner gdwa --episode 50", &err), 2);

@@ -293,7 +293,14 @@ ExplainResult explain(const ExplainOptions& o, const std::function<void(const st
     if (progress) progress(line);
   };
   // Everything that can be wrong with the input fails here, before anything runs.
-  const PlannerSpec planner = parse_planner(o.planner);
+  const PlannerSpec planner = [&] {
+    try {
+      return parse_planner(o.planner);
+    } catch (const ConfigError& e) {  // its messages name the suite's option, --planners
+      const std::string what = e.what();
+      throw ConfigError(what.rfind("--planners ", 0) == 0 ? "--planner " + what.substr(11) : what);
+    }
+  }();
   if (!o.perception.empty() && o.perception != "oracle" && o.perception != "pipeline") {
     throw ConfigError("--perception " + o.perception + ": must be oracle or pipeline");
   }
