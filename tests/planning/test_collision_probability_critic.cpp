@@ -153,6 +153,7 @@ TEST(CollisionProbabilityCritic, RejectsAboveTheBoundAndKeepsTheRest) {
 TEST(CollisionProbabilityCritic, SafetyRuleKeepsTheLeastRiskyWhenAllExceedTheBound) {
   CollisionProbabilityConfig c;
   c.reject_above = 0.05;
+  c.fallback_margin = 0.0;
   Fixture f(c);
   // Surrounded: someone close on every side, walking in.
   f.add(1.9, 5.0, -0.5, 0.0);
@@ -169,6 +170,46 @@ TEST(CollisionProbabilityCritic, SafetyRuleKeepsTheLeastRiskyWhenAllExceedTheBou
     EXPECT_LE(f.risk(kept), f.risk(i));
   }
   EXPECT_EQ(f.critic.stats().fallbacks, 1u);
+}
+
+TEST(CollisionProbabilityCritic, SafetyRulePrefersTheSlowestOfTheNearlyLeastRisky) {
+  // Someone coming head-on just left of the line: the right arc (2) is the least
+  // risky and standing (3) close behind it;
+  // within a margin wider than the gap the rule brakes; with one below it, it
+  // keeps the least risky.
+  const auto scene = [](Fixture& f) { f.add(4.0, 5.3, -0.9, 0.0); };
+  CollisionProbabilityConfig c;
+  c.reject_above = 1e-3;
+  c.fallback_margin = 0.0;
+  Fixture exact(c);
+  scene(exact);
+  exact.run();
+  ASSERT_TRUE(exact.critic.safety_fallback());
+  int least = 0;
+  for (int i = 1; i < 4; ++i) {
+    if (exact.risk(i) < exact.risk(least)) least = i;
+  }
+  ASSERT_NE(least, 3) << "the scene must make standing not the least risky";
+  EXPECT_TRUE(exact.batch.valid[static_cast<std::size_t>(least)]);
+  const double gap = exact.risk(3) - exact.risk(least);
+  ASSERT_GT(gap, 0.0);
+  c.fallback_margin = std::min(1.0, gap + 1e-6);
+  Fixture wide(c);
+  scene(wide);
+  wide.run();
+  EXPECT_TRUE(wide.critic.safety_fallback());
+  ASSERT_EQ(wide.valid_count(), 1);
+  EXPECT_TRUE(wide.batch.valid[3]) << "the standing command is within the margin: it must be kept";
+  c.fallback_margin = 0.5 * gap;
+  Fixture narrow(c);
+  scene(narrow);
+  narrow.run();
+  EXPECT_FALSE(narrow.batch.valid[3]);
+  // Bad margins are configuration errors naming the key.
+  c.fallback_margin = -0.1;
+  Validator v("collision_probability");
+  c.validate(v);
+  EXPECT_FALSE(v.ok());
 }
 
 TEST(CollisionProbabilityCritic, BadTracksGiveNoNaNAndPeopleInsideTheFootprintAreCertainContact) {

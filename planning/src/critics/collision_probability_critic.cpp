@@ -55,6 +55,8 @@ void CollisionProbabilityConfig::validate(Validator& v) const {
           "must be in (0, 1]");
   v.check(std::isfinite(reject_above) && reject_above > 0.0 && reject_above <= 1.0, "reject_above", reject_above,
           "must be in (0, 1]");
+  v.check(std::isfinite(fallback_margin) && fallback_margin >= 0.0 && fallback_margin <= 1.0, "fallback_margin",
+          fallback_margin, "must be in [0, 1]");
   v.check(std::isfinite(beta) && beta >= 0.0, "beta", beta, "must be finite and >= 0 (1/s)");
   v.check(positive(max_age_s), "max_age_s", max_age_s, "must be finite and > 0 (s)");
   v.check(positive(max_pose_sigma_xy), "max_pose_sigma_xy", max_pose_sigma_xy, "must be finite and > 0 (m)");
@@ -143,6 +145,18 @@ int CollisionProbabilityCritic::reject(const TrajectoryBatch& b, const CriticCon
   // single-trajectory batch (the planner's in-place rotation check) has no choice
   // to make and is simply rejected.
   const bool fallback = above == candidates && b.count > 1;
+  if (fallback && cfg_.fallback_margin > 0.0) {
+    // Of the nearly least risky, the slowest (then the least risky).
+    const double limit = risk_[static_cast<std::size_t>(best)] + cfg_.fallback_margin;
+    int slow = best;
+    for (int i = 0; i < b.count; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      if (!valid[ui] || risk_[ui] > limit) continue;
+      const double vi = std::abs(b.v[ui]), vs = std::abs(b.v[static_cast<std::size_t>(slow)]);
+      if (vi < vs || (vi == vs && risk_[ui] < risk_[static_cast<std::size_t>(slow)])) slow = i;
+    }
+    best = slow;
+  }
   for (int i = 0; i < b.count; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     if (!valid[ui]) continue;

@@ -7,8 +7,9 @@
 //   step        risk = min(1, Σ_k γ^k P_k + γ^N P_beyond)
 // where P_beyond is the probability at the earliest later contact (unexplored times,
 // switchable). reject() removes candidates whose risk exceeds reject_above; when every
-// candidate does, the safety rule keeps only the least risky one (which slows or
-// stops the robot) and reports it (safety_fallback(), PlanStatus::MinRisk).
+// candidate does, the safety rule keeps one of the least risky (the slowest within
+// fallback_margin of the minimum: it slows or stops the robot) and reports it
+// (safety_fallback(), PlanStatus::MinRisk).
 #include <cstdint>
 #include <span>
 #include <string>
@@ -31,6 +32,9 @@ struct CollisionProbabilityConfig {
   double weight = 2.0;                ///< critic weight (the other critics are about [0, 1])
   double step_discount = 0.9;         ///< γ per step of the step policy
   double reject_above = 0.5;          ///< candidates with a higher risk are rejected (1: never)
+  /// Safety rule: of the candidates within this much risk of the least risky one,
+  /// the slowest is kept (braking is the predictable choice; 0: the least risky).
+  double fallback_margin = 0.1;
   double beta = 0.61;                 ///< 1/s, β of the fixed-β variant (pa-beta)
   double max_age_s = 1.0;             ///< s: people's estimates older than this are ignored
   double max_pose_sigma_xy = 0.5;     ///< m: the localisation covariance is capped here (lost fix: not the planner's job)
