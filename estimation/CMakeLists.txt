@@ -10,6 +10,8 @@ carenav_module(estimation
     src/obstacles/depth_points.cpp
     src/estimation_pipeline.cpp
     src/people/scan_points.cpp
+    src/people/leg_features.cpp
+    src/people/leg_forest.cpp
     src/people/leg_detector.cpp
     src/people/static_structure.cpp
     src/people/cluster_extractor.cpp
@@ -18,4 +20,4 @@ carenav_module(estimation
     src/people/nn_kalman_tracker.cpp
     src/people/people_tracker.cpp
   PUBLIC_DEPS carenav::core
-  PRIVATE_DEPS opencv_core opencv_imgproc)
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_ml)

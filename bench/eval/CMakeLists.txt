@@ -14,12 +14,13 @@ add_library(carenav_eval STATIC
   src/tracking_sim.cpp
   src/tracking_sim_cli.cpp
   src/tracking_dataset.cpp src/tracking_config.cpp src/tracking_eval.cpp src/tracking_output.cpp
-  src/tracking_cli.cpp)
+  src/tracking_cli.cpp
+  src/train_legs.cpp)
 add_library(carenav::eval ALIAS carenav_eval)
 target_include_directories(carenav_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(carenav_eval PUBLIC cxx_std_20)
 target_link_libraries(carenav_eval PUBLIC carenav::rt carenav::tracking_metrics yaml-cpp
-  PRIVATE carenav_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs ZLIB::ZLIB)
+  PRIVATE carenav_warnings nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs opencv_ml ZLIB::ZLIB)
 
 add_executable(carenav-eval app/main.cpp)
 target_link_libraries(carenav-eval PRIVATE carenav::eval nlohmann_json::nlohmann_json carenav_warnings)

@@ -2,6 +2,8 @@
 // controller's estimation.people_tracker and for carenav-eval tracking's files.
 #include "carenav/rt/people_tracker_yaml.hpp"
 
+#include <filesystem>
+
 #include "yaml_reader.hpp"
 
 namespace carenav::rt {
@@ -23,6 +25,8 @@ void read_people_tracker_config(const YAML::Node& node, const std::string& key_p
   m.get("legs_off_static_grid", t.legs_off_static_grid);
   m.get("person_radius", t.person_radius);
   m.get("single_leg_birth_weight", t.single_leg_birth_weight);
+  m.get("classified_leg_birth_weight", t.classified_leg_birth_weight);
+  m.get("classified_legs_update", t.classified_legs_update);
   m.get("confirm_distance", t.confirm_distance);
   m.get("grid_track_radius", t.grid_track_radius);
   m.get("grid_skip_legs", t.grid_skip_legs);
@@ -53,6 +57,22 @@ void read_people_tracker_config(const YAML::Node& node, const std::string& key_p
     l.get("single_leg_min_bulge", c.single_leg_min_bulge);
     l.get("single_leg_max_bulge", c.single_leg_max_bulge);
     l.get("single_leg_sigma", c.single_leg_sigma);
+    {
+      detail::YamlMap k = l.child("classifier");
+      auto& q = c.classifier;
+      const bool named = k.has("model");
+      k.get("model", q.model);
+      // A relative model path is relative to the YAML file that names it.
+      if (named && !q.model.empty() && std::filesystem::path(q.model).is_relative() && !file.empty())
+        q.model = (std::filesystem::path(file).parent_path() / q.model).lexically_normal().string();
+      k.get("threshold", q.threshold);
+      k.get("min_points", q.min_points);
+      k.get("max_width", q.max_width);
+      k.get("sigma", q.sigma);
+      k.get("max_fit_sigma", q.max_fit_sigma);
+      k.get("fallback_sigma", q.fallback_sigma);
+      k.finish();
+    }
     l.finish();
   }
   {

@@ -22,6 +22,7 @@
 #include "carenav/eval/suite.hpp"
 #include "carenav/eval/tracking_sim.hpp"  // tracking-sim
 #include "carenav/eval/tracking_cli.hpp"
+#include "carenav/eval/train_legs.hpp"
 
 namespace {
 
@@ -137,6 +138,11 @@ int run_tracking_sim_command(const std::vector<std::string>& args) {
   const char* env = std::getenv("CARENAV_DATA_DIR");
   return run_tracking_sim(args, env != nullptr && *env != '\0' ? fs::path(env) : fs::path(CARENAV_SHARED_DATA_DIR));
 }
+// train-legs: the leg detector's learnt single-segment classifier (issue 5).
+int run_train_legs_command(const std::vector<std::string>& args) {
+  const char* env = std::getenv("CARENAV_DATA_DIR");
+  return run_train_legs(args, env != nullptr && *env != '\0' ? fs::path(env) : fs::path(CARENAV_SHARED_DATA_DIR));
+}
 // --- tracking (issue 5) ---
 int run_tracking(const std::vector<std::string>& args) {
   const char* env = std::getenv("CARENAV_DATA_DIR");
@@ -196,6 +202,7 @@ constexpr Subcommand kSubcommands[] = {
      [](const std::vector<std::string>& a) { return run_motion_command(a, std::cout, std::cerr); }},
     {"tracking-sim", "simulated laser data sets with truth from ETH/UCY trajectories", run_tracking_sim_command},
     {"tracking", "laser people trackers on annotated recordings: CLEAR-MOT, OSPA, speed", run_tracking},
+    {"train-legs", "train the leg detector's single-segment leg classifier (random forest)", run_train_legs_command},
 };
 
 std::string usage() {

@@ -265,7 +265,8 @@ void read_frames(const fs::path& file, TrackingDataset& d, bool& map_registered)
       map_registered = true;
     }
   }
-  if (!header) fail(file, in.number(), "no header line");
+  // Only comments (a recording without any transform): nothing to read.
+  if (!header) d.notes.push_back(file.filename().string() + ": no transforms (comments only)");
 }
 
 void read_people(const fs::path& file, TrackingDataset& d) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 namespace carenav::estimation::people {
 namespace {
@@ -16,6 +17,17 @@ LegDetectorConfig validated(const LegDetectorConfig& c) {
 }
 
 }  // namespace
+
+void LegClassifierConfig::validate(Validator& v) const {
+  v.check(model.empty() || std::filesystem::is_regular_file(model), "model", model,
+          "no such file (an OpenCV RTrees model from carenav-eval train-legs; empty: classifier off)");
+  v.check(std::isfinite(threshold) && threshold > 0.0 && threshold <= 1.0, "threshold", threshold, "must be in (0, 1]");
+  v.check(min_points >= 3 && min_points <= 10000, "min_points", min_points, "must be in [3, 10000] (a circle needs 3)");
+  v.check(finite_positive(max_width) && max_width <= 2.0, "max_width", max_width, "must be in (0, 2] m");
+  v.check(finite_positive(sigma), "sigma", sigma, "must be > 0");
+  v.check(finite_positive(max_fit_sigma), "max_fit_sigma", max_fit_sigma, "must be > 0");
+  v.check(finite_positive(fallback_sigma), "fallback_sigma", fallback_sigma, "must be > 0");
+}
 
 void LegDetectorConfig::validate(Validator& v) const {
   v.check(std::isfinite(jump_distance) && jump_distance > 0.0, "jump_distance", jump_distance, "must be > 0");
@@ -49,10 +61,13 @@ void LegDetectorConfig::validate(Validator& v) const {
   v.check(finite_positive(sigma_along), "sigma_along", sigma_along, "must be > 0");
   v.check(finite_positive(sigma_across), "sigma_across", sigma_across, "must be > 0");
   v.check(max_detections >= 1 && max_detections <= 65536, "max_detections", max_detections, "must be in [1, 65536]");
+  v.nested("classifier", classifier);
 }
 
 LegDetector::LegDetector(const LegDetectorConfig& config, std::size_t max_beams)
     : config_(validated(config)),
+      forest_(config.classifier.model.empty() ? LegForest{} : LegForest::load(config.classifier.model, kLegFeatureCount)),
+      seg_points_(max_beams + 1),
       segments_(max_beams + 1),
       detections_(static_cast<std::size_t>(config.max_detections)) {}
 
@@ -138,13 +153,13 @@ void LegDetector::segment(const ScanPoints& pts) {
 }
 
 bool LegDetector::emit(const ScanPoints& pts, double lx, double ly, LegPattern pattern, std::uint32_t first,
-                       std::uint32_t last) {
+                       std::uint32_t last, const Eigen::Matrix2d* R_laser, double probability) {
   if (count_ >= detections_.size()) {
     ++stats_.dropped_over_capacity;
     return false;
   }
   const double r = std::hypot(lx, ly);
-  if (r > 1e-9) {
+  if (r > 1e-9 && R_laser == nullptr) {
     lx += config_.centre_offset * lx / r;
     ly += config_.centre_offset * ly / r;
   }
@@ -152,9 +167,17 @@ bool LegDetector::emit(const ScanPoints& pts, double lx, double ly, LegPattern p
   LegDetection& d = detections_[count_++];
   d.m.z = X.transform({lx, ly});
   const bool single = pattern == LegPattern::kSingleLeg;
-  d.m.R = beam_covariance(std::atan2(ly, lx) + X.yaw, single ? config_.single_leg_sigma : config_.sigma_along,
-                          single ? config_.single_leg_sigma : config_.sigma_across);
+  if (R_laser != nullptr) {
+    const double c = std::cos(X.yaw), s = std::sin(X.yaw);
+    Eigen::Matrix2d rot;
+    rot << c, -s, s, c;
+    d.m.R = rot * *R_laser * rot.transpose();
+  } else {
+    d.m.R = beam_covariance(std::atan2(ly, lx) + X.yaw, single ? config_.single_leg_sigma : config_.sigma_along,
+                            single ? config_.single_leg_sigma : config_.sigma_across);
+  }
   d.pattern = pattern;
+  d.probability = probability;
   d.first_beam = first;
   d.last_beam = last;
   ++stats_.detections;
@@ -163,8 +186,49 @@ bool LegDetector::emit(const ScanPoints& pts, double lx, double ly, LegPattern p
     case LegPattern::kOneLegHidden: ++stats_.one_leg_hidden; break;
     case LegPattern::kLegsTogether: ++stats_.legs_together; break;
     case LegPattern::kSingleLeg: ++stats_.single_legs; break;
+    case LegPattern::kClassifiedLeg: ++stats_.classified_legs; break;
   }
   return true;
+}
+
+void LegDetector::segment_features(const ScanPoints& pts, std::size_t k, LegFeatures& f, CircleFit& fit) {
+  const Segment& s = segments_[k];
+  std::size_t n = 0;
+  for (std::uint32_t i = s.first; i <= s.last && n < seg_points_.size(); ++i) {
+    if (!pts[i].valid) continue;
+    seg_points_[n++] = Eigen::Vector2d(pts[i].lx, pts[i].ly);
+  }
+  leg_features({seg_points_.data(), n}, !s.front_left, !s.front_right, f, fit);
+}
+
+void LegDetector::classify(const ScanPoints& pts) {
+  const auto& c = config_.classifier;
+  LegFeatures f;
+  CircleFit fit;
+  for (std::size_t k = 0; k < segment_count_; ++k) {
+    Segment& a = segments_[k];
+    if (a.used || a.range_mean > config_.max_range || a.n < static_cast<std::uint32_t>(c.min_points) ||
+        a.width > c.max_width)
+      continue;
+    segment_features(pts, k, f, fit);
+    ++stats_.classified_segments;
+    const double p = forest_.probability(f);
+    if (p < c.threshold) continue;
+    // The fitted centre when the fit is tight enough, else the mean point pushed to the leg axis.
+    const bool use_fit = fit.ok && fit.radius <= config_.leg_width_max &&
+                         fit.centre_cov.trace() <= c.max_fit_sigma * c.max_fit_sigma;
+    double lx = fit.centre.x(), ly = fit.centre.y();
+    Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * (c.sigma * c.sigma);
+    if (use_fit) {
+      R += fit.centre_cov;
+    } else {
+      const double r = std::hypot(a.cx, a.cy);
+      lx = a.cx + (r > 1e-9 ? config_.centre_offset * a.cx / r : 0.0);
+      ly = a.cy + (r > 1e-9 ? config_.centre_offset * a.cy / r : 0.0);
+      R = Eigen::Matrix2d::Identity() * (c.fallback_sigma * c.fallback_sigma);
+    }
+    if (emit(pts, lx, ly, LegPattern::kClassifiedLeg, a.first, a.last, &R, p)) a.used = true;
+  }
 }
 
 std::span<const LegDetection> LegDetector::detect(const ScanPoints& pts) {
@@ -229,6 +293,8 @@ std::span<const LegDetection> LegDetector::detect(const ScanPoints& pts) {
       continue;
     if (emit(pts, a.cx, a.cy, LegPattern::kLegsTogether, a.first, a.last)) a.used = true;
   }
+  // Classified legs: what is left, as the forest sees it.
+  if (!forest_.empty()) classify(pts);
   // Single legs: what is left of leg width, isolated and convex towards the laser.
   if (c.single_leg) {
     for (std::size_t k = 0; k < ns; ++k) {

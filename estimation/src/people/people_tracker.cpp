@@ -69,6 +69,9 @@ void PeopleTrackerConfig::validate(Validator& v) const {
   v.check(std::isfinite(single_leg_birth_weight) && single_leg_birth_weight > phd.prune_threshold &&
               single_leg_birth_weight <= 1.0,
           "single_leg_birth_weight", single_leg_birth_weight, "must be in (phd.prune_threshold, 1]");
+  v.check(std::isfinite(classified_leg_birth_weight) && classified_leg_birth_weight > phd.prune_threshold &&
+              classified_leg_birth_weight <= 1.0,
+          "classified_leg_birth_weight", classified_leg_birth_weight, "must be in (phd.prune_threshold, 1]");
   v.check(std::isfinite(confirm_distance) && confirm_distance >= 0.0, "confirm_distance", confirm_distance,
           "must be >= 0 (0: no confirmation)");
   v.check(std::isfinite(grid_track_radius) && grid_track_radius >= 0.0, "grid_track_radius", grid_track_radius,
@@ -238,7 +241,9 @@ std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const 
   for (const LegDetection& d : legs) {
     if (map_.has_map() && map_.distance(d.m.z) < config_.clusters.static_margin) continue;
     if (on_grid(d)) continue;
-    birth_weights_[nb] = d.pattern == LegPattern::kSingleLeg ? config_.single_leg_birth_weight : config_.phd.birth_weight;
+    birth_weights_[nb] = d.pattern == LegPattern::kSingleLeg       ? config_.single_leg_birth_weight
+                         : d.pattern == LegPattern::kClassifiedLeg ? config_.classified_leg_birth_weight
+                                                                   : config_.phd.birth_weight;
     births_[nb++] = d.m;
   }
   if (grid_legs && config_.mode == TrackerMode::kPhdLegs) grid_.integrate(points_, t, no_hit);
@@ -250,6 +255,12 @@ std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const 
     for (const Cluster& c : cl) {
       if (nz >= measurements_.size()) break;
       measurements_[nz++] = c.m;
+    }
+    if (config_.classified_legs_update) {
+      for (const LegDetection& d : legs) {
+        if (d.pattern != LegPattern::kClassifiedLeg || on_grid(d) || nz >= measurements_.size()) continue;
+        measurements_[nz++] = d.m;
+      }
     }
   } else {
     for (std::size_t i = 0; i < nb && nz < measurements_.size(); ++i) measurements_[nz++] = births_[i];

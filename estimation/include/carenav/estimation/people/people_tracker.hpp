@@ -60,6 +60,10 @@ struct PeopleTrackerConfig {
   bool legs_off_static_grid = false;   ///< drop leg detections on the online grid's structure (every mode)
   double person_radius = 0.25;         ///< m, body disc reported with each track (the planner's person)
   double single_leg_birth_weight = 0.01;  ///< PHD birth weight of a single-leg detection (legs.single_leg)
+  double classified_leg_birth_weight = 0.05;  ///< PHD birth weight of a classified leg (legs.classifier)
+  /// In phd_legs_clusters mode, classified legs also update the PHD as
+  /// measurements (besides the clusters); phd_legs always updates with every leg.
+  bool classified_legs_update = false;
   /// m: a track is reported only once it has moved this far from where it was
   /// first extracted, and from then on for as long as it lives (as Leigh et
   /// al.'s leg_tracker initiates people only after they have travelled): static

@@ -28,6 +28,7 @@ enum class LegPattern : std::uint8_t {
   kOneLegHidden = 1,   ///< two adjacent segments, one partly behind the other
   kLegsTogether = 2,   ///< one segment as wide as two legs side by side
   kSingleLeg = 3,      ///< one leg-wide, convex segment alone (optional, weaker evidence)
+  kClassifiedLeg = 4,  ///< one segment the learnt classifier calls a leg (optional, legs.classifier)
 };
 
 struct LegDetection {
@@ -35,6 +36,7 @@ struct LegDetection {
   LegPattern pattern = LegPattern::kLegsApart;
   std::uint32_t first_beam = 0;  ///< beam range the pattern covers
   std::uint32_t last_beam = 0;
+  double probability = 1.0;  ///< the classifier's leg probability (kClassifiedLeg); 1 for the patterns
 };
 
 /// One tracked person in the output frame.
