@@ -19,3 +19,4 @@ carenav_test(test_eval_tracking_protocol SOURCES test_tracking_protocol.cpp LIBS
 carenav_test(test_eval_tracking_run SOURCES test_tracking_run.cpp LIBS nlohmann_json::nlohmann_json LABELS eval)
 target_compile_definitions(test_eval_tracking_run PRIVATE CARENAV_EVAL_BIN="$<TARGET_FILE:carenav-eval>")
 add_dependencies(test_eval_tracking_run carenav-eval)
+carenav_test(test_eval_train_legs SOURCES test_train_legs.cpp LIBS carenav::eval LABELS eval)

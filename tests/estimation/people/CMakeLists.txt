@@ -3,4 +3,5 @@ carenav_test(test_people
     test_leg_detector.cpp
     test_gm_phd.cpp
     test_people_tracker.cpp
-  LIBS carenav::estimation carenav_test_alloc_hook)
+    test_leg_classifier.cpp
+  LIBS carenav::estimation opencv_core opencv_ml carenav_test_alloc_hook)
