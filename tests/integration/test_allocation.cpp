@@ -132,5 +132,19 @@ TEST(Allocation, NoHeapAllocationWithPeopleTrackerAndGdwaMo) {
   }
 }
 
+// The same with the learnt leg classifier (the shipped forest) on every scan:
+// features and the forest walk use preallocated scratch.
+TEST(Allocation, NoHeapAllocationWithLegClassifier) {
+  rt::ControllerConfig cfg = rt::load_controller_config(std::string(CARENAV_SOURCE_DIR) + "/config/sim.yaml");
+  ASSERT_EQ(cfg.perception.mode, "pipeline");
+  cfg.estimation.people_tracker.legs.classifier.model =
+      std::string(CARENAV_SOURCE_DIR) + "/config/tracking/leg_forest.yml.gz";
+  cfg.stop_on_collision = false;
+  rt::RunResult r;
+  expect_no_allocation_after_start(cfg, {}, &r);
+  ASSERT_TRUE(r.people_tracker.enabled);
+  EXPECT_GT(r.people_tracker.stats.scans_accepted, 1000u);
+}
+
 }  // namespace
 }  // namespace carenav

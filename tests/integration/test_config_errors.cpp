@@ -314,6 +314,24 @@ TEST_F(ConfigErrors, PeopleTrackerKeyErrors) {
                   "estimation.people_tracker.phd.p_detect = 2: must be in [0, 1]");
 }
 
+// The leg classifier's model: a missing file is named with its key at load
+// time, a corrupt one when the controller is built, both before anything runs;
+// a relative path is relative to the YAML file.
+TEST_F(ConfigErrors, LegClassifierModelErrors) {
+  const std::string est = std::string(kValid) + "estimation:\n  people_tracker:\n    legs:\n      classifier:\n";
+  expect_contains(error_of(est + "        model: no_forest.yml.gz\n"),
+                  "estimation.people_tracker.legs.classifier.model = " + (dir_.path() / "no_forest.yml.gz").string() +
+                      ": no such file");
+  expect_contains(error_of(est + "        threshold: 1.5\n"),
+                  "estimation.people_tracker.legs.classifier.threshold = 1.5: must be in (0, 1]");
+  testing::write_text(dir_.path() / "corrupt.yml.gz", "this is not a forest");
+  expect_contains(error_of(est + "        model: corrupt.yml.gz\n"),
+                  "leg classifier model " + (dir_.path() / "corrupt.yml.gz").string() + ": ");
+  // The shipped model loads, and the controller builds with it.
+  const std::string shipped = std::string(CARENAV_SOURCE_DIR) + "/config/tracking/leg_forest.yml.gz";
+  EXPECT_EQ(error_of(est + "        model: " + shipped + "\n"), "");
+}
+
 TEST_F(ConfigErrors, MovingObstaclesKeysAreValidated) {
   const auto m = error_of(std::string(kValid) +
                           "perception: {mode: oracle}\nplanner: {variant: gdwa-mo, moving_obstacles: {margin: -1, horizon_s: 5}}\n");
