@@ -3,6 +3,8 @@
 // bad input.
 #include <zlib.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -177,6 +179,19 @@ TEST_F(TrackingDatasetTest, DuplicateIdInOneScanAndUnlistedAnnotatedScan) {
 TEST_F(TrackingDatasetTest, BadFramesRow) {
   write("frames.txt", "parent child x y z qx qy qz qw roll pitch yaw\nbase_link laser 0.5 0 0 0 0 0 1 0 0\n");
   EXPECT_NE(error().find("frames.txt:2: 11 fields, expected 12"), std::string::npos) << error();
+}
+
+// A recording without any transform (demo_stationary_simple_environment) ships a
+// frames.txt of comments only: no mount, a note, no error. A data row without
+// the header is still an error.
+TEST_F(TrackingDatasetTest, FramesOfCommentsOnlyMeanNoTransforms) {
+  write("frames.txt", "# coordinate frames\n# this bag contains no /tf messages\n");
+  const TrackingDataset d = load_tracking_dataset(dir_);
+  EXPECT_FALSE(d.has_mount);
+  EXPECT_TRUE(std::any_of(d.notes.begin(), d.notes.end(),
+                          [](const std::string& n) { return n.find("frames.txt: no transforms") != std::string::npos; }));
+  write("frames.txt", "# comment\nbase_link laser 0.5 0 0 0 0 0 1 0 0 0\n");
+  EXPECT_NE(error().find("frames.txt:2: expected the header"), std::string::npos) << error();
 }
 
 TEST_F(TrackingDatasetTest, UnregisteredMapIsNotUsed) {
