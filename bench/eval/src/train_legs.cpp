@@ -70,8 +70,8 @@ OccupancyGrid room(std::mt19937_64& rng) {
 }
 
 struct Samples {
-  std::vector<LegFeatures> pos, neg_real, neg_sim;
-  std::size_t ambiguous = 0, real_segments = 0, real_static = 0;
+  std::vector<LegFeatures> pos, pos_real, neg_real, neg_sim;
+  std::size_t ambiguous = 0, real_segments = 0, real_static = 0, real_moving = 0;
 };
 
 void simulate(const TrainLegsOptions& o, Samples& out) {
@@ -236,19 +236,27 @@ void real_negatives(const TrainLegsOptions& o, Samples& out) {
     for (std::size_t k = 0; k < segs.size(); ++k) {
       if (!gated(lc, segs[k])) continue;
       ++out.real_segments;
-      std::size_t n = 0, still = 0;
+      std::size_t n = 0, still = 0, front = 0;
       for (std::uint32_t b = segs[k].first; b <= segs[k].last; ++b) {
         if (!pts[b].valid) continue;
         ++n;
         const double m = median[b];
         if (std::isfinite(m) && std::abs(pts[b].range - m) <= 0.05 + 0.01 * m) ++still;
+        // In front of what this beam sees nearly always: something that came and went.
+        if (std::isfinite(m) && pts[b].range < m - 0.3 - 0.02 * m) ++front;
       }
-      if (n == 0 || still * 10 < n * 9) continue;
-      ++out.real_static;
       LegFeatures f;
       CircleFit fit;
-      det.segment_features(pts, k, f, fit);
-      out.neg_real.push_back(f);
+      if (n > 0 && still * 10 >= n * 9) {
+        ++out.real_static;
+        det.segment_features(pts, k, f, fit);
+        out.neg_real.push_back(f);
+      } else if (o.real_positives && n > 0 && front == n) {
+        // The only things that move before a stationary laser are people: their legs.
+        ++out.real_moving;
+        det.segment_features(pts, k, f, fit);
+        out.pos_real.push_back(f);
+      }
     }
   }
 }
@@ -290,6 +298,7 @@ TrainLegsReport train_legs(const TrainLegsOptions& o) {
   real_negatives(o, s);
   TrainLegsReport rep;
   rep.positives = s.pos.size();
+  rep.positives_real = s.pos_real.size();
   rep.negatives_real = s.neg_real.size();
   rep.negatives_sim = s.neg_sim.size();
   rep.ambiguous = s.ambiguous;
@@ -304,11 +313,13 @@ TrainLegsReport train_legs(const TrainLegsOptions& o) {
     if (v.size() > n) v.resize(n);
   };
   const auto cap = static_cast<std::size_t>(o.max_per_class);
-  keep(s.pos, cap);
+  keep(s.pos_real, cap / 2);
+  keep(s.pos, cap - s.pos_real.size());
   keep(s.neg_real, cap * 2 / 3);
   keep(s.neg_sim, cap - s.neg_real.size());
   std::vector<std::pair<LegFeatures, int>> all;
   for (const auto& f : s.pos) all.emplace_back(f, 1);
+  for (const auto& f : s.pos_real) all.emplace_back(f, 1);
   for (const auto& f : s.neg_real) all.emplace_back(f, 0);
   for (const auto& f : s.neg_sim) all.emplace_back(f, 0);
   std::shuffle(all.begin(), all.end(), rng);
@@ -369,6 +380,8 @@ std::string train_legs_usage() {
          "  --trees N --depth D --min-samples M   forest size (default 40, 10, 5)\n"
          "  --sim-seconds S     simulated seconds per trajectory file and body variant (default 60)\n"
          "  --max-per-class N   samples kept per class (default 6000)\n"
+         "  --real-positives    also take as legs the segments of the stationary recording that lie wholly in\n"
+         "                      front of their beams' median range (people passing; at most half the legs)\n"
          "  --quiet             no report\n"
          "Same options and seed => the same model file. Exit status 0, 2 usage or configuration error, 1 failure.\n";
 }
@@ -396,6 +409,8 @@ int run_train_legs(const std::vector<std::string>& args, const fs::path& data_di
       return kExitOk;
     } else if (a == "--quiet") {
       o.quiet = true;
+    } else if (a == "--real-positives") {
+      o.real_positives = true;
     } else if (a == "--out") {
       if (const auto* v = value()) o.out = *v;
     } else if (a == "--data") {
@@ -439,6 +454,7 @@ int run_train_legs(const std::vector<std::string>& args, const fs::path& data_di
     std::printf("train-legs: samples available: %zu leg segments (simulated), %zu static segments of %zu in the "
                 "stationary recording, %zu simulated wall/furniture segments; %zu ambiguous skipped\n",
                 r.positives, r.negatives_real, r.real_segments, r.negatives_sim, r.ambiguous);
+    if (o.real_positives) std::printf("train-legs: %zu moving segments of the stationary recording taken as legs\n", r.positives_real);
     std::printf("train-legs: held out %zu: accuracy %.3f, leg recall %.3f, leg precision %.3f (p >= 0.5)\n", r.test,
                 r.test_accuracy, r.test_recall, r.test_precision);
     std::printf("train-legs: %d trees, %zu nodes, trained on %zu samples; wrote %s (%zu bytes)\n", o.trees, r.nodes,

@@ -40,10 +40,15 @@ struct TrainLegsOptions {
   int max_per_class = 6000;         ///< samples per class kept (seeded subsample)
   double holdout = 0.2;             ///< fraction held out for the reported accuracy
   estimation::people::LegDetectorConfig legs;  ///< segmentation and the classifier's gating
+  /// Also take as legs the segments of the stationary recording whose every point
+  /// lies in front of its beam's median by 0.3 m + 2 % (something that came and
+  /// went: people passing), at most half the positives.
+  bool real_positives = false;
   bool quiet = false;
 };
 
 struct TrainLegsReport {
+  std::size_t positives_real = 0;  ///< moving segments of the stationary recording (real_positives)
   std::size_t positives = 0, negatives_real = 0, negatives_sim = 0;  ///< samples available
   std::size_t ambiguous = 0;       ///< simulated segments neither leg nor clear of legs (skipped)
   std::size_t real_segments = 0, real_static = 0;  ///< gated segments of the recording, static ones
