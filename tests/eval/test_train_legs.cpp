@@ -51,6 +51,12 @@ TEST(TrainLegs, SameSeedSameModelFile) {
   o.seed = 2;
   (void)train_legs(o);
   EXPECT_NE(bytes(dir / "a.yml.gz"), bytes(dir / "c.yml.gz"));
+  // With the stationary recording's passers-by as legs too.
+  auto p = small(dir / "d.yml.gz");
+  p.real_positives = true;
+  const auto d = train_legs(p);
+  EXPECT_EQ(a.positives_real, 0u);
+  EXPECT_GT(d.positives_real, 10u);
   fs::remove_all(dir);
 }
 

@@ -144,6 +144,7 @@ TEST(Allocation, NoHeapAllocationWithLegClassifier) {
   expect_no_allocation_after_start(cfg, {}, &r);
   ASSERT_TRUE(r.people_tracker.enabled);
   EXPECT_GT(r.people_tracker.stats.scans_accepted, 1000u);
+  EXPECT_GT(r.people_tracker.legs.classified_segments, 1000u) << "the forest ran";
 }
 
 }  // namespace
