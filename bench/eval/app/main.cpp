@@ -23,6 +23,7 @@
 #include "carenav/eval/suite.hpp"
 #include "carenav/eval/tracking_sim.hpp"  // tracking-sim
 #include "carenav/eval/tracking_cli.hpp"
+#include "carenav/eval/train_legs.hpp"
 
 namespace {
 
@@ -66,6 +67,12 @@ class Progress {
   std::size_t last_done_ = static_cast<std::size_t>(-1);
 };
 
+/// $CARENAV_DATA_DIR if set, else the shared data folder next to the sources.
+fs::path data_dir() {
+  const char* env = std::getenv("CARENAV_DATA_DIR");
+  return env != nullptr && *env != '\0' ? fs::path(env) : fs::path(CARENAV_SHARED_DATA_DIR);
+}
+
 bool write_text(const fs::path& file, const std::string& text) {
   std::ofstream os(file, std::ios::binary);
   os << text;
@@ -75,8 +82,7 @@ bool write_text(const fs::path& file, const std::string& text) {
 int run_scenarios(const std::vector<std::string>& args) {
   CliDefaults d;
   d.suite = fs::path(CARENAV_SOURCE_DIR) / "config" / "scenarios";
-  const char* env = std::getenv("CARENAV_DATA_DIR");
-  d.data_dir = env != nullptr && *env != '\0' ? fs::path(env) : fs::path(CARENAV_SHARED_DATA_DIR);
+  d.data_dir = data_dir();
   d.jobs = std::max(1u, std::thread::hardware_concurrency());
   std::string error;
   const auto cmd = parse_scenarios_args(args, d, error);
@@ -135,20 +141,21 @@ int run_scenarios(const std::vector<std::string>& args) {
 
 // tracking-sim: simulated laser data sets with truth (issue 5).
 int run_tracking_sim_command(const std::vector<std::string>& args) {
-  const char* env = std::getenv("CARENAV_DATA_DIR");
-  return run_tracking_sim(args, env != nullptr && *env != '\0' ? fs::path(env) : fs::path(CARENAV_SHARED_DATA_DIR));
+  return run_tracking_sim(args, data_dir());
 }
 // explain: one episode of the suite, with its log, frames and a reading (issue 6).
 int run_explain(const std::vector<std::string>& args) {
   CliDefaults d;
-  const char* env = std::getenv("CARENAV_DATA_DIR");
-  d.data_dir = env != nullptr && *env != '\0' ? fs::path(env) : fs::path(CARENAV_SHARED_DATA_DIR);
+  d.data_dir = data_dir();
   return run_explain_command(args, d, std::cout, std::cerr);
+}
+// train-legs: the leg detector's learnt single-segment classifier (issue 5).
+int run_train_legs_command(const std::vector<std::string>& args) {
+  return run_train_legs(args, data_dir());
 }
 // --- tracking (issue 5) ---
 int run_tracking(const std::vector<std::string>& args) {
-  const char* env = std::getenv("CARENAV_DATA_DIR");
-  const fs::path data = env != nullptr && *env != '\0' ? fs::path(env) : fs::path(CARENAV_SHARED_DATA_DIR);
+  const fs::path data = data_dir();
   std::string error;
   const auto cmd = parse_tracking_args(args, data / "laser" / "general_tracking_moving_1",
                                        fs::path(CARENAV_SOURCE_DIR) / "config" / "tracking", error);
@@ -205,6 +212,7 @@ constexpr Subcommand kSubcommands[] = {
      [](const std::vector<std::string>& a) { return run_motion_command(a, std::cout, std::cerr); }},
     {"tracking-sim", "simulated laser data sets with truth from ETH/UCY trajectories", run_tracking_sim_command},
     {"tracking", "laser people trackers on annotated recordings: CLEAR-MOT, OSPA, speed", run_tracking},
+    {"train-legs", "train the leg detector's single-segment leg classifier (random forest)", run_train_legs_command},
 };
 
 std::string usage() {
