@@ -72,7 +72,8 @@ planner:
   #   static_obstacles: true
   #   weight: 2.0
   #   step_discount: 0.9
-  #   reject_above: 0.5     # riskier candidates are rejected; if all are, the least risky one (status min_risk)
+  #   reject_above: 0.5     # riskier candidates are rejected; if all are, the safety rule (status min_risk):
+  #   fallback_margin: 0.1  #   keeps the slowest candidate within this risk of the least risky one
   #   beta: 0.61            # 1/s, pa-beta only (thesis: 0.61 and 1.59)
 
 perception:                # where the planner's people come from

@@ -43,6 +43,7 @@ void BM_PeopleCollisionCycle(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   PeopleCollisionConfig cfg;
   cfg.negligible_probability = static_cast<double>(state.range(1)) * 1e-6;
+  cfg.mixture = state.range(2) != 0;  // the K = 20 components kept as a mixture
   PeopleCollisionModel m(cfg, 30, 0.1, 128);
   const TrajectoryBatch b = fan();
   const auto people = crowd(n, 7);
@@ -58,7 +59,12 @@ void BM_PeopleCollisionCycle(benchmark::State& state) {
   state.counters["quadratures"] = static_cast<double>(m.last_quadratures());
   state.counters["table"] = static_cast<double>(m.last_table_lookups());
 }
-BENCHMARK(BM_PeopleCollisionCycle)->ArgsProduct({{0, 10, 30, 60, 100}, {1}})->Args({30, 10})->Args({30, 100})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PeopleCollisionCycle)
+    ->ArgsProduct({{0, 10, 30, 60, 100}, {1}, {0}})
+    ->Args({30, 10, 0})
+    ->Args({30, 100, 0})
+    ->Args({30, 1, 1})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_GaussianDisc(benchmark::State& state) {
   const double sigma = static_cast<double>(state.range(0)) / 100.0;

@@ -298,6 +298,7 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     o.get("beta_prior_scale", q.prior.scale);
     o.get("beta_samples", q.prior.samples);
     o.get("q", q.q);
+    o.get("mixture", q.mixture);
     o.get("negligible_probability", q.negligible_probability);
     o.get("max_person_speed", q.max_person_speed);
     o.get("unexplored_max_s", q.unexplored_max_s);

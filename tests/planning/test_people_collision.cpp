@@ -93,6 +93,41 @@ TEST(PeopleCollision, OnlyTheMaskedTrajectoriesAreEvaluatedAndTheyGetTheSameValu
   EXPECT_GT(all.trajectory(0), 0.5);  // the comparison is not between zeros
 }
 
+TEST(PeopleCollision, MixtureIsTheMeanOfTheFixedBetaComponents) {
+  // With `mixture` the disc mass per step is the mean over the K β samples of the
+  // fixed-β model's; it differs from the moment-matched Gaussian's; a fixed-β
+  // model has one component whatever the flag.
+  PeopleCollisionConfig cfg;
+  cfg.prior.samples = 5;
+  cfg.mixture = true;
+  PeopleCollisionModel mix(cfg, kSteps, kDt, 4);
+  ASSERT_EQ(mix.components(), 5);
+  const auto b = three_commands(0.6);
+  const std::vector<PersonEstimate> people{person(2.5, 0.4, -0.8, -0.1, 0.1)};
+  const Result rm = run(mix, b, people);
+  std::vector<double> mean(rm.step.size(), 0.0);
+  for (double beta : stratified_beta_samples(cfg.prior)) {
+    PeopleCollisionConfig f = cfg;
+    f.intention = PeopleCollisionConfig::Intention::kFixedBeta;
+    f.beta = beta;
+    PeopleCollisionModel one(f, kSteps, kDt, 4);
+    EXPECT_EQ(one.components(), 1);
+    const Result r1 = run(one, b, people);
+    for (std::size_t a = 0; a < mean.size(); ++a) mean[a] += r1.step[a] / 5.0;
+  }
+  double worst = 0.0, differs = 0.0;
+  cfg.mixture = false;
+  PeopleCollisionModel mm(cfg, kSteps, kDt, 4);
+  const Result rmm = run(mm, b, people);
+  for (std::size_t a = 0; a < mean.size(); ++a) {
+    worst = std::max(worst, std::abs(rm.step[a] - mean[a]));
+    differs = std::max(differs, std::abs(rm.step[a] - rmm.step[a]));
+  }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(differs, 1e-3) << "the mixture must not be the moment-matched Gaussian";
+  EXPECT_GT(rm.trajectory(0), 0.1);
+}
+
 TEST(PeopleCollision, StepProbabilityIsTheDiscMassOfTheCombinedGaussian) {
   PeopleCollisionConfig cfg;
   cfg.intention = PeopleCollisionConfig::Intention::kFixedBeta;

@@ -135,8 +135,12 @@ TEST(NoAllocation, GoalsAndAStar) {
 namespace carenav::planning {
 namespace {
 
-TEST(NoAllocation, PeopleCollisionPredictAndEvaluate) {
-  PeopleCollisionModel m(PeopleCollisionConfig{}, 30, 0.1, 16);
+class NoAllocationPeople : public ::testing::TestWithParam<bool> {};
+
+TEST_P(NoAllocationPeople, PredictAndEvaluate) {
+  PeopleCollisionConfig cfg;
+  cfg.mixture = GetParam();
+  PeopleCollisionModel m(cfg, 30, 0.1, 16);
   TrajectoryBatch b(21, 30, 0.1);
   for (int i = 0; i < 21; ++i) b.set_arc(i, {0.0, 0.0, 0.0}, 0.6, -1.0 + 0.1 * i);
   std::vector<PersonEstimate> people(12);
@@ -157,7 +161,9 @@ TEST(NoAllocation, PeopleCollisionPredictAndEvaluate) {
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(m.last_integrals(), 0u);
+  EXPECT_EQ(m.components(), GetParam() ? cfg.prior.samples : 1);
 }
+INSTANTIATE_TEST_SUITE_P(MomentMatchedAndMixture, NoAllocationPeople, ::testing::Bool());
 
 }  // namespace
 }  // namespace carenav::planning

@@ -59,12 +59,15 @@ PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int
   cfg_.validate(v);
   throw_if_invalid(v, "people collision model");
   if (cfg_.intention == PeopleCollisionConfig::Intention::kMarginal) betas_ = stratified_beta_samples(cfg_.prior);
-  const std::size_t n = static_cast<std::size_t>(max_people_) * static_cast<std::size_t>(steps_);
+  comps_ = cfg_.mixture && !betas_.empty() ? static_cast<int>(betas_.size()) : 1;
+  const std::size_t n =
+      static_cast<std::size_t>(max_people_) * static_cast<std::size_t>(steps_) * static_cast<std::size_t>(comps_);
   for (auto* a : {&mx_, &my_, &cxx_, &cxy_, &cyy_, &sig_, &lmin_}) a->assign(n, 0.0);
   chunk_ = std::max(max_trajectories, 1);
   const std::size_t m = static_cast<std::size_t>(chunk_) * static_cast<std::size_t>(steps_);
   for (auto* a : {&px_, &py_, &rxx_, &rxy_, &ryy_, &surv_}) a->assign(m, 0.0);
   chunk_index_.assign(static_cast<std::size_t>(chunk_), 0);
+  acc_.assign(static_cast<std::size_t>(chunk_), 0.0);
   box_.assign(static_cast<std::size_t>(steps_) * 5, 0.0);
   // Q(z) = negligible_probability: a Gaussian along any direction puts less mass
   // than that more than z σ beyond its mean.
@@ -73,7 +76,7 @@ PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int
   state_.resize(static_cast<std::size_t>(max_people_));
   radius_.assign(static_cast<std::size_t>(max_people_), 0.0);
   beyond_.resize(static_cast<std::size_t>(std::ceil(cfg_.unexplored_max_s / kBeyondStep)) + 2);
-  step_moments_.resize(static_cast<std::size_t>(steps_));
+  step_moments_.resize(static_cast<std::size_t>(steps_) * static_cast<std::size_t>(comps_));
 }
 
 IntentionMoments PeopleCollisionModel::beyond_moments(double tau) const {
@@ -98,7 +101,13 @@ void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, doubl
     beyond_[n] = moments_at(time_offset_ + horizon + static_cast<double>(n) * kBeyondStep);
   }
   // The moments depend on the step's time only: once per step, not per person.
-  for (int k = 0; k < steps_; ++k) step_moments_[static_cast<std::size_t>(k)] = moments_at(time_offset_ + (k + 1) * dt_);
+  for (int k = 0; k < steps_; ++k) {
+    const double t = time_offset_ + (k + 1) * dt_;
+    for (int c = 0; c < comps_; ++c) {
+      step_moments_[static_cast<std::size_t>(k * comps_ + c)] =
+          comps_ == 1 ? moments_at(t) : intention_moments_fixed(t, betas_[static_cast<std::size_t>(c)]);
+    }
+  }
   for (const PersonEstimate& pe : people) {
     if (n_people_ >= max_people_) {
       ++skipped_;
@@ -126,22 +135,24 @@ void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, doubl
     state_[uj] = x;
     radius_[uj] = std::max(pe.radius, 0.0);
     for (int k = 0; k < steps_; ++k) {
-      const Gaussian2 g = predict_position(x, step_moments_[static_cast<std::size_t>(k)], cfg_.q);
-      const std::size_t a = at(n_people_, k);
-      mx_[a] = g.mean.x();
-      my_[a] = g.mean.y();
-      cxx_[a] = g.cov(0, 0);
-      cxy_[a] = g.cov(0, 1);
-      cyy_[a] = g.cov(1, 1);
-      sig_[a] = std::sqrt(std::max(0.0, max_eigenvalue(g.cov(0, 0), g.cov(0, 1), g.cov(1, 1))));
-      lmin_[a] = min_eigenvalue(g.cov(0, 0), g.cov(0, 1), g.cov(1, 1));
+      for (int c = 0; c < comps_; ++c) {
+        const Gaussian2 g = predict_position(x, step_moments_[static_cast<std::size_t>(k * comps_ + c)], cfg_.q);
+        const std::size_t a = at(n_people_, k, c);
+        mx_[a] = g.mean.x();
+        my_[a] = g.mean.y();
+        cxx_[a] = g.cov(0, 0);
+        cxy_[a] = g.cov(0, 1);
+        cyy_[a] = g.cov(1, 1);
+        sig_[a] = std::sqrt(std::max(0.0, max_eigenvalue(g.cov(0, 0), g.cov(0, 1), g.cov(1, 1))));
+        lmin_[a] = min_eigenvalue(g.cov(0, 0), g.cov(0, 1), g.cov(1, 1));
+      }
     }
     ++n_people_;
   }
 }
 
-Gaussian2 PeopleCollisionModel::prediction(int j, int k) const {
-  const std::size_t a = at(j, k);
+Gaussian2 PeopleCollisionModel::prediction(int j, int k, int c) const {
+  const std::size_t a = at(j, k, std::clamp(c, 0, comps_ - 1));
   Gaussian2 g;
   g.mean = {mx_[a], my_[a]};
   g.cov << cxx_[a], cxy_[a], cxy_[a], cyy_[a];
@@ -219,13 +230,13 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
     const double* ryy = ryy_.data() + o;
     double* surv = surv_.data() + o;
     const double sr_max = std::sqrt(std::max(0.0, box[4]));
-    for (int j = 0; j < n_people_; ++j) {
-      const std::size_t a = at(j, k);
-      const double R = robot_radius + radius_[static_cast<std::size_t>(j)];
+    // One Gaussian of person j against every trajectory of the chunk: `use(i, P)`
+    // takes each disc mass that is not provably negligible.
+    const auto component = [&](std::size_t a, double R, auto&& use) {
       const double mx = mx_[a], my = my_[a];
       // σ_max(Σp + Σr) ≤ σ_max(Σp) + σ_max(Σr): one bound for the whole step.
       const double reach = R + z * (sig_[a] + sr_max);
-      if (!(box_distance2(mx, my, box) <= reach * reach)) continue;
+      if (!(box_distance2(mx, my, box) <= reach * reach)) return false;
       const double r2 = reach * reach;
       const double cxx = cxx_[a], cxy = cxy_[a], cyy = cyy_[a];
       const double w = kDiscSeriesSigma * R;
@@ -236,15 +247,34 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
           if (!(dx * dx + dy * dy <= r2)) continue;
           const double sxx = cxx + rxx[i], sxy = cxy + rxy[i], syy = cyy + ryy[i];
           const double inv = 1.0 / (sxx * syy - sxy * sxy);
-          surv[i] *= 1.0 - gaussian_disc_series(dx, dy, syy * inv, -sxy * inv, sxx * inv, std::sqrt(inv), R);
+          use(i, gaussian_disc_series(dx, dy, syy * inv, -sxy * inv, sxx * inv, std::sqrt(inv), R));
           ++last_integrals_;
         }
       } else {
         for (int i = 0; i < n; ++i) {
           const double dx = mx - px[i], dy = my - py[i];
           if (!(dx * dx + dy * dy <= r2)) continue;
-          surv[i] *= 1.0 - pair_probability(dx, dy, cxx + rxx[i], cxy + rxy[i], cyy + ryy[i], R);
+          use(i, pair_probability(dx, dy, cxx + rxx[i], cxy + rxy[i], cyy + ryy[i], R));
         }
+      }
+      return true;
+    };
+    for (int j = 0; j < n_people_; ++j) {
+      const double R = robot_radius + radius_[static_cast<std::size_t>(j)];
+      if (comps_ == 1) {
+        component(at(j, k), R, [surv](int i, double p) { surv[i] *= 1.0 - p; });
+        continue;
+      }
+      // Mixture: the person's disc mass is the components' mean, then one factor.
+      const double wc = 1.0 / comps_;
+      double* acc = acc_.data();
+      std::fill(acc, acc + n, 0.0);
+      bool touched = false;
+      for (int c = 0; c < comps_; ++c) {
+        touched = component(at(j, k, c), R, [acc, wc](int i, double p) { acc[i] += wc * p; }) || touched;
+      }
+      if (touched) {
+        for (int i = 0; i < n; ++i) surv[i] *= 1.0 - std::min(acc[i], 1.0);
       }
     }
   }
@@ -302,9 +332,17 @@ void PeopleCollisionModel::evaluate(const TrajectoryBatch& b, const Pose2& start
       const double u = cfg_.max_person_speed;
       double survive = 1.0;
       for (int j = 0; j < n_people_; ++j) {
-        const std::size_t a = at(j, std::min(steps, b.steps) - 1);
+        // The geometry from the mean at the last step (the components' mean in a mixture).
+        double lx = 0.0, ly = 0.0;
+        for (int c = 0; c < comps_; ++c) {
+          const std::size_t a = at(j, std::min(steps, b.steps) - 1, c);
+          lx += mx_[a];
+          ly += my_[a];
+        }
+        lx /= comps_;
+        ly /= comps_;
         const double R = robot_radius + radius_[static_cast<std::size_t>(j)];
-        const double dx = mx_[a] - b.x[e], dy = my_[a] - b.y[e];
+        const double dx = lx - b.x[e], dy = ly - b.y[e];
         const double par = dx * hx + dy * hy, perp = std::abs(-dx * hy + dy * hx);
         const double t_perp = std::max(0.0, perp - R) / u;
         double t_par = 0.0;

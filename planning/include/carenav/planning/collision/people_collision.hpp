@@ -36,6 +36,10 @@ struct PeopleCollisionConfig {
   double beta = 0.61;                ///< 1/s, the fixed β (thesis: 0.61 and 1.59)
   IntentionPriorConfig prior;        ///< the Gamma prior on β and its K samples
   double q = 0.3;                    ///< m²/s³, people's acceleration noise density
+  /// β marginalised: keep the K components as a mixture (the disc mass is their
+  /// mean) instead of one moment-matched Gaussian per step. K× the disc masses;
+  /// the unexplored times keep the moment-matched Gaussian.
+  bool mixture = false;
   RobotUncertaintyConfig robot;
   /// Pairs whose disc mass is provably below this (strip bound) count as 0: the
   /// error per pair is at most this. 1e-6 skips most pairs of a crowd.
@@ -74,8 +78,10 @@ class PeopleCollisionModel {
                 std::span<const std::uint8_t> only = {});
 
   int people() const { return n_people_; }
-  /// Predicted position of person j at step k (after predict()).
-  Gaussian2 prediction(int j, int k) const;
+  /// Predicted position of person j at step k (after predict()): the moment-
+  /// matched Gaussian, or with `mixture` its component c (of components()).
+  Gaussian2 prediction(int j, int k, int c = 0) const;
+  int components() const { return comps_; }
   std::uint64_t skipped_people() const { return skipped_; }
   std::uint64_t repaired_people() const { return repaired_; }
   /// Disc masses evaluated in the last evaluate() (the rest were ruled out by the bound).
@@ -97,8 +103,11 @@ class PeopleCollisionModel {
   /// Disc mass of N((dx, dy), S) for contact radius R: 0 under the bound, else the
   /// series or the quadrature. Real-time safe.
   double pair_probability(double dx, double dy, double sxx, double sxy, double syy, double R);
-  std::size_t at(int j, int k) const {
-    return static_cast<std::size_t>(j) * static_cast<std::size_t>(steps_) + static_cast<std::size_t>(k);
+  /// Person j, step k, mixture component c.
+  std::size_t at(int j, int k, int c = 0) const {
+    return (static_cast<std::size_t>(j) * static_cast<std::size_t>(steps_) + static_cast<std::size_t>(k)) *
+               static_cast<std::size_t>(comps_) +
+           static_cast<std::size_t>(c);
   }
 
   PeopleCollisionConfig cfg_;
@@ -106,6 +115,7 @@ class PeopleCollisionModel {
   double dt_;
   int max_people_;
   std::vector<double> betas_;
+  int comps_ = 1;  ///< Gaussians per (person, step): K with `mixture`, else 1
   // Per (person, step): predicted mean, covariance and an upper bound of its σ.
   std::vector<double> mx_, my_, cxx_, cxy_, cyy_, sig_, lmin_;
   // Step-major scratch for one chunk of trajectories: pose, robot covariance and
@@ -113,6 +123,7 @@ class PeopleCollisionModel {
   int chunk_ = 0;
   std::vector<double> px_, py_, rxx_, rxy_, ryy_, surv_;
   std::vector<int> chunk_index_;  ///< the chunk's trajectory indices
+  std::vector<double> acc_;       ///< mixture: one person's disc mass per trajectory of the chunk
   std::vector<double> box_;  ///< per step: x0, y0, x1, y1, σ_max of the robot
   double z_negligible_ = 0.0;  ///< the strip bound's z for negligible_probability
   const DiscMassTable* table_ = nullptr;  ///< built at construction, not on the real-time path
@@ -120,7 +131,7 @@ class PeopleCollisionModel {
   std::vector<PersonState4> state_;
   std::vector<double> radius_;
   std::vector<IntentionMoments> beyond_;  ///< at T + n·kBeyondStep, T the horizon
-  std::vector<IntentionMoments> step_moments_;  ///< at each step's time
+  std::vector<IntentionMoments> step_moments_;  ///< at each step's time (× component with `mixture`)
   double time_offset_ = 0.0;
   int n_people_ = 0;
   std::uint64_t skipped_ = 0, repaired_ = 0, last_integrals_ = 0, last_quadratures_ = 0, last_table_ = 0;
