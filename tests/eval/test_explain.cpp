@@ -31,12 +31,7 @@ namespace fs = std::filesystem;
 const fs::path kData = fs::path(CARENAV_SOURCE_DIR) / "tests/eval/data";
 const fs::path kSim = fs::path(CARENAV_SOURCE_DIR) / "config/sim.yaml";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream is(p, std::ios::binary);
-  std::ostringstream os;
-  os << is.rdbuf();
-  return os.str();
-}
+using carenav::eval::test_support::slurp;
 
 std::size_t count_frames(const fs::path& dir) {
   std::size_t n = 0;
@@ -54,14 +49,6 @@ std::string outcome_line(const std::string& md) {
 class ExplainTest : public carenav::eval::test_support::ScratchDirTest {
  protected:
   ExplainTest() : ScratchDirTest("carenav-eval-explain") {}
-  int run(const std::string& args, std::string* err = nullptr) {
-    const fs::path e = dir_ / "stderr.txt";
-    const std::string cmd = std::string(CARENAV_EVAL_BIN) + " " + args + " > " + (dir_ / "stdout.txt").string() +
-                            " 2> " + e.string();
-    const int status = std::system(cmd.c_str());
-    if (err != nullptr) *err = slurp(e);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
   /// An empty corridor of the ward (no people), 3.5 m to the goal; `duration` as YAML.
   fs::path empty_corridor(const std::string& name, const std::string& duration) const {
     return write(name + ".yaml", "scenario: {name: " + name + ", base: " + kSim.string() +

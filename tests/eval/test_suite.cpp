@@ -28,25 +28,11 @@ namespace fs = std::filesystem;
 
 const fs::path kData = fs::path(CARENAV_SOURCE_DIR) / "tests/eval/data";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream is(p, std::ios::binary);
-  std::ostringstream os;
-  os << is.rdbuf();
-  return os.str();
-}
+using carenav::eval::test_support::slurp;
 
 class SuiteTest : public carenav::eval::test_support::ScratchDirTest {
  protected:
   SuiteTest() : ScratchDirTest("carenav-eval-suite") {}
-  /// Runs carenav-eval with `args`; returns the exit status, stderr in `err`.
-  int run(const std::string& args, std::string* err = nullptr) {
-    const fs::path e = dir_ / "stderr.txt";
-    const std::string cmd = std::string(CARENAV_EVAL_BIN) + " " + args + " > " + (dir_ / "stdout.txt").string() +
-                            " 2> " + e.string();
-    const int status = std::system(cmd.c_str());
-    if (err != nullptr) *err = slurp(e);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
 };
 
 TEST_F(SuiteTest, SameSeedAnyJobsGivesIdenticalSummary) {

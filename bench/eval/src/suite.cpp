@@ -114,14 +114,14 @@ SuiteResult run_suite(const SuiteOptions& options,
   }
   if (result.scenarios.empty()) throw ConfigError("--suite: no scenario files");
 
-  // Every episode's configuration, drawn here on one thread (yaml-cpp trees are
-  // shared between episodes). Episode 0 must be valid with every planner; a later
-  // draw that is invalid is reported as that episode's error.
+  // Episode 0 must be valid with every planner (checked here, before anything
+  // runs); a later draw that is invalid is reported as that episode's error. The
+  // workers draw each episode's configuration from their own fresh load of the
+  // scenario: yaml-cpp trees that share nodes are not thread-safe, and a tree
+  // shared by thousands of drawn episodes keeps their nodes alive and slows every
+  // later draw (the memory of nodes assigned from another tree is merged).
   struct Job {
     std::size_t scenario = 0, planner = 0, episode = 0;
-    rt::ControllerConfig cfg;
-    std::string error;
-    const ShortestPath* paths = nullptr;  ///< the scenario's, when map and footprint match episode 0's
   };
   std::vector<Job> jobs;
   std::vector<std::unique_ptr<ShortestPath>> paths(result.scenarios.size());
@@ -133,34 +133,20 @@ SuiteResult run_suite(const SuiteOptions& options,
     for (std::size_t e = 0; e < options.episodes; ++e) {
       run.seeds.push_back(episode_seed(options.seed, run.scenario.name, e));
       for (std::size_t p = 0; p < planners.size(); ++p) {
-        Job job;
-        job.scenario = s;
-        job.planner = p;
-        job.episode = e;
-        const EpisodeSpec spec = suite_episode_spec(options, e, planners[p]);
         if (e == 0) {
-          job.cfg = instantiate(run.scenario, spec);  // throws: a bad scenario stops the suite
+          const EpisodeSpec spec = suite_episode_spec(options, e, planners[p]);
+          const rt::ControllerConfig cfg = instantiate(run.scenario, spec);  // throws: a bad scenario stops the suite
           if (p == 0) {
-            run.map = job.cfg.map;
+            run.map = cfg.map;
             try {
-              const rt::Controller check(job.cfg);  // start/goal in free space, goal reachable, map readable
-              paths[s] = std::make_unique<ShortestPath>(check.map(), shortest_path_radius(job.cfg));
+              const rt::Controller check(cfg);  // start/goal in free space, goal reachable, map readable
+              paths[s] = std::make_unique<ShortestPath>(check.map(), shortest_path_radius(cfg));
             } catch (const ConfigError& ex) {
               throw ConfigError(run.scenario.file.string() + " (episode 0): " + ex.what());
             }
           }
-        } else {
-          try {
-            job.cfg = instantiate(run.scenario, spec);
-          } catch (const ConfigError& ex) {
-            job.error = ex.what();
-          }
         }
-        if (paths[s] && job.error.empty() && job.cfg.map == run.map &&
-            shortest_path_radius(job.cfg) == paths[s]->radius()) {
-          job.paths = paths[s].get();
-        }
-        jobs.push_back(std::move(job));
+        jobs.push_back({s, p, e});
       }
     }
   }
@@ -171,16 +157,27 @@ SuiteResult run_suite(const SuiteOptions& options,
   std::atomic<std::size_t> done{0};
   auto worker = [&] {
     for (std::size_t i = next.fetch_add(1); i < jobs.size(); i = next.fetch_add(1)) {
-      Job& job = jobs[i];
+      const Job& job = jobs[i];
       ScenarioRun& run = result.scenarios[job.scenario];
       EpisodeMetrics& m = run.episodes[job.planner][job.episode];
-      if (!job.error.empty()) {
+      rt::ControllerConfig cfg;
+      std::string error;
+      try {
+        const Scenario own = load_scenario(run.scenario.file);
+        cfg = instantiate(own, suite_episode_spec(options, job.episode, planners[job.planner]));
+      } catch (const ConfigError& ex) {
+        error = ex.what();
+      }
+      if (!error.empty()) {
         m.outcome = EpisodeOutcome::Error;
-        m.detail = job.error;
+        m.detail = error;
         m.time_to_goal_s = m.path_ratio = m.min_person_distance_m = std::numeric_limits<double>::quiet_NaN();
       } else {
+        // The scenario's shortest paths, when map and footprint match episode 0's.
+        const ShortestPath* sp = paths[job.scenario].get();
+        if (sp != nullptr && !(cfg.map == run.map && shortest_path_radius(cfg) == sp->radius())) sp = nullptr;
         auto& traces = run.traces[job.planner];
-        m = run_episode(job.cfg, job.episode < traces.size() ? &traces[job.episode] : nullptr, job.paths);
+        m = run_episode(cfg, job.episode < traces.size() ? &traces[job.episode] : nullptr, sp);
       }
       // Each slot is written by exactly one worker; the joins publish them.
       done.fetch_add(1, std::memory_order_release);
