@@ -28,13 +28,19 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// 40 m × 20 m ward: a 3 m corridor along y = 10 with rooms on both sides, doors every 5 m.
-OccupancyGrid ward_map() {
+/// 40 m × 20 m hall with only its outer walls.
+OccupancyGrid hall_map() {
   auto map = test::empty_map(800, 400, 0.05);
   test::fill_rect(map, -1, -1, 0.1, 100);
   test::fill_rect(map, 39.9, -1, 100, 100);
   test::fill_rect(map, -1, -1, 100, 0.1);
   test::fill_rect(map, -1, 19.9, 100, 100);
+  return map;
+}
+
+/// The hall as a ward: a 3 m corridor along y = 10 with rooms on both sides, doors every 5 m.
+OccupancyGrid ward_map() {
+  auto map = hall_map();
   test::fill_rect(map, 0, 8.4, 40, 8.5);
   test::fill_rect(map, 0, 11.5, 40, 11.6);
   for (double x = 2.5; x < 40.0; x += 5.0) {
@@ -107,24 +113,14 @@ double thread_cpu_us() {
 
 /// The whole cycle with people, for the people-aware variants side by side: arg 0
 /// the variant (0 gdwa, 1 gdwa-mo, 2 pa, 3 pa step policy without unexplored times),
-/// arg 1 the people, scattered 0.5–8 m around the robot in the ward, walking at up
-/// to 1.5 m/s (K = 20 β samples, 15 × 21 commands, 30 steps). Thread CPU time per
-/// cycle: median and p99.
-/// 40 m × 20 m hall with only its outer walls.
-OccupancyGrid hall_map() {
-  auto map = test::empty_map(800, 400, 0.05);
-  test::fill_rect(map, -1, -1, 0.1, 100);
-  test::fill_rect(map, 39.9, -1, 100, 100);
-  test::fill_rect(map, -1, -1, 100, 0.1);
-  test::fill_rect(map, -1, 19.9, 100, 100);
-  return map;
-}
-
-// Args: variant, people, scene. Scene 0: the ward corridor, people also in the
-// costmap as the laser sees them, so the footprint check removes the trajectories
-// that run into someone before the people critics score the rest. Scene 1: an open
-// hall, people not in the costmap: every one of the 315 trajectories is scored
-// against every person (the critics' worst case).
+/// arg 1 the people, scattered 1.2–8 m around the robot, walking at up to 1.5 m/s
+/// (K = 20 β samples, 15 × 21 commands, 30 steps), arg 2 the scene. Thread CPU time
+/// per cycle: median and p99.
+/// Scene 0: the ward corridor, people also in the
+/// costmap as the laser sees them, so the footprint check removes the trajectories
+/// that run into someone before the people critics score the rest. Scene 1: an open
+/// hall, people not in the costmap: every one of the 315 trajectories is scored
+/// against every person (the critics' worst case).
 void BM_PlannerCyclePeople(benchmark::State& state) {
   static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa"};
   const bool open = state.range(2) == 1;

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "carenav/eval/tracking_eval.hpp"
+#include "plot_canvas.hpp"
 
 namespace carenav::eval {
 namespace {
@@ -62,15 +63,6 @@ std::string c_key(double c) { return "c_" + g(c) + "m"; }
 
 const cv::Scalar kColours[] = {{200, 60, 20}, {20, 120, 230}, {40, 160, 40}, {160, 50, 160}, {20, 20, 160}};
 
-bool write_png(const cv::Mat& img, const fs::path& file, std::string& error) {
-  try {
-    if (cv::imwrite(file.string(), img)) return true;
-    error = "cannot write " + file.string();
-  } catch (const cv::Exception& e) {
-    error = "cannot write " + file.string() + ": " + e.what();
-  }
-  return false;
-}
 
 bool ospa_png(const DatasetRun& r, const TrackingEvalOptions& o, const fs::path& file, std::string& error) {
   const int w = 1000, h = 420, left = 60, right = 20, top = 40, bottom = 50;
