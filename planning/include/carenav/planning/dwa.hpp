@@ -57,7 +57,7 @@ enum class PlanStatus {
   // --- additions ---
   Idle,         ///< no goal has been set: zero command
   BadInput,     ///< malformed costmap (array sizes do not match its geometry): zero command
-  MinRisk,      ///< safety rule: every candidate's collision probability exceeded the bound; the least risky one's command
+  MinRisk,      ///< safety rule: every candidate's collision probability exceeded the bound; the command is the slowest of the nearly least risky
 };
 const char* to_string(PlanStatus s);
 
@@ -73,7 +73,7 @@ struct PlanResult {
   bool stuck = false;              ///< progress checker verdict (status is Stuck when it overrides Ok/Rotating/Stopped)
   bool replanned = false;          ///< the global planner replanned with the costmap overlay this cycle
   int rejected_by_critics = 0;     ///< trajectories free of obstacles that a constraint critic rejected (e.g. moving people)
-  bool min_risk = false;           ///< a critic's safety rule chose the least risky command (status MinRisk unless Stuck)
+  bool min_risk = false;           ///< a critic's safety rule chose the command, every candidate being too risky (status MinRisk unless Stuck)
 };
 
 class Planner {

@@ -65,7 +65,7 @@ class Critic {
   }
 
   /// True when the last reject() applied a safety rule (e.g. every candidate too
-  /// risky: only the least risky one kept); the planner then reports
+  /// risky: one of the least risky kept); the planner then reports
   /// PlanStatus::MinRisk. Real-time safe.
   virtual bool safety_fallback() const { return false; }
 
