@@ -50,7 +50,7 @@ TEST(LegDetector, TwoLegsApartNothingBehindInTheMapFrame) {
 }
 
 // Single legs (optional): a lone leg is found only when enabled, with the wider
-// covariance; a flat piece of leg width (a wall stub) has no bulge and is not.
+// covariance; a flat piece of leg width (a short piece of wall) has no bulge and is not.
 TEST(LegDetector, SingleLegOnlyWhenEnabledAndConvex) {
   Scene s;
   s.discs.push_back({{2.0, 0.0}, 0.06});
