@@ -15,6 +15,7 @@
 #include "carenav/core/random.hpp"
 #include "carenav/planning/astar.hpp"
 #include "carenav/planning/critics/clearance_critic.hpp"
+#include "carenav/planning/critics/collision_probability_critic.hpp"
 #include "carenav/planning/critics/heading_critic.hpp"
 #include "carenav/planning/critics/moving_obstacle_critic.hpp"
 #include "carenav/planning/critics/nf_progress_critic.hpp"
@@ -122,7 +123,9 @@ double thread_cpu_us() {
 /// hall, people not in the costmap: every one of the 315 trajectories is scored
 /// against every person (the critics' worst case).
 void BM_PlannerCyclePeople(benchmark::State& state) {
-  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa"};
+  // 3: pa under the step policy without unexplored times; 4: pa without the early
+  // exit (every candidate in full, the reference the early exit must match).
+  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa"};
   const bool open = state.range(2) == 1;
   const auto map = open ? hall_map() : ward_map();
   PlannerConfig cfg;
@@ -131,6 +134,7 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     cfg.collision_probability.policy = "step";
     cfg.collision_probability.unexplored = false;
   }
+  cfg.collision_probability.early_exit = state.range(0) != 4;
   Planner planner(map, cfg);
   if (!planner.set_goal({37.0, 10.0})) state.SkipWithError("goal refused");
   const Eigen::Vector2d base(10.0, 10.0);
@@ -178,11 +182,19 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
   report(state, us);
   // Trajectories free of obstacles (the ones the people critics scored), per cycle.
   state.counters["scored"] = i > 0 ? valid / i : 0.0;
+  if (const auto* c = static_cast<const CollisionProbabilityCritic*>(planner.critics().find(CollisionProbabilityCritic::kName));
+      c != nullptr && i > 0) {
+    // Cycles of the safety rule, and trajectories whose evaluation stopped early.
+    state.counters["fallback"] = static_cast<double>(c->stats().fallbacks) / i;
+    state.counters["cut"] = static_cast<double>(c->stats().cut) / i;
+    state.counters["resumed"] = static_cast<double>(c->stats().resumed) / i;
+  }
   state.SetLabel(std::string(cfg.variant) + (state.range(0) == 3 ? " step/no-unexplored" : "") +
+                 (state.range(0) == 4 ? " full evaluation" : "") +
                  (open ? " open hall" : " corridor"));
 }
 BENCHMARK(BM_PlannerCyclePeople)
-    ->ArgsProduct({{0, 1, 2, 3}, {0, 10, 30, 60, 100}, {0, 1}})
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 10, 30, 60, 100}, {0, 1}})
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(0.5);
 

@@ -11,6 +11,7 @@ carenav_test(test_planning
     test_dwa.cpp
     test_planner_config.cpp
     test_collision_probability_critic.cpp
+    test_collision_probability_early_exit.cpp
   LIBS carenav::planning
   LABELS planning)
 

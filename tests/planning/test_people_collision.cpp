@@ -93,6 +93,57 @@ TEST(PeopleCollision, OnlyTheMaskedTrajectoriesAreEvaluatedAndTheyGetTheSameValu
   EXPECT_GT(all.trajectory(0), 0.5);  // the comparison is not between zeros
 }
 
+TEST(PeopleCollision, CutTrajectoriesAreLowerBoundsAndResumeToTheFullValues) {
+  // The critic's early exit: past the bound a trajectory stops (its values a lower
+  // bound, its risk still past the bound); evaluated again (`redo`) it gets the
+  // full evaluation's values exactly. A batch larger than the model was sized for
+  // (chunks of 2 here) cannot record cuts: it is evaluated in full.
+  const auto b = three_commands();
+  const std::vector<PersonEstimate> people{person(3.0, 0.0, -1.0, 0.0), person(1.5, 1.0, 0.0, -0.5)};
+  const PoseCovariance P0 = PoseCovariance::Identity() * 1e-4;
+  for (const int chunk : {8, 2}) {
+    for (const bool step_policy : {true, false}) {
+      PeopleCollisionModel full(PeopleCollisionConfig{}, kSteps, kDt, 8, chunk);
+      PeopleCollisionModel m(PeopleCollisionConfig{}, kSteps, kDt, 8, chunk);
+      const Result all = run(full, b, people, true);
+      m.predict(people, 0.0);
+      Result r;
+      r.step.assign(static_cast<std::size_t>(b.count * b.steps), -1.0);
+      r.beyond.assign(static_cast<std::size_t>(b.count), -1.0);
+      const RiskCutoff cutoff{0.3, step_policy, 0.9};
+      m.evaluate(b, {0.0, 0.0, 0.0}, P0, 0.3, true, r.step, r.beyond, {}, cutoff);
+      const auto risk = [&](const Result& x, int i) {
+        double sum = 0.0, w = 1.0;
+        for (int k = 0; k < kSteps; ++k, w *= 0.9) sum += w * x.step[static_cast<std::size_t>(i * kSteps + k)];
+        return step_policy ? sum : x.trajectory(i);
+      };
+      std::vector<std::uint8_t> redo(3, 0);
+      for (int i = 0; i < b.count; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        if (!m.was_cut(i)) {
+          for (std::size_t k = 0; k < kSteps; ++k) EXPECT_EQ(r.step[ui * kSteps + k], all.step[ui * kSteps + k]);
+          EXPECT_EQ(r.beyond[ui], all.beyond[ui]);
+          continue;
+        }
+        redo[ui] = 1;
+        EXPECT_GT(risk(r, i), 0.3) << "chunk " << chunk << " trajectory " << i;
+        EXPECT_LE(risk(r, i), risk(all, i));
+        EXPECT_EQ(r.beyond[ui], 0.0);
+      }
+      if (chunk == 2) {
+        EXPECT_EQ(m.last_cut(), 0);
+        continue;
+      }
+      ASSERT_GE(m.last_cut(), 1) << "the head-on trajectory must be cut";
+      EXPECT_TRUE(m.was_cut(0));
+      m.evaluate(b, {0.0, 0.0, 0.0}, P0, 0.3, true, r.step, r.beyond, {}, RiskCutoff{}, redo);
+      for (std::size_t a = 0; a < r.step.size(); ++a) EXPECT_EQ(r.step[a], all.step[a]) << "chunk " << chunk << " " << a;
+      for (std::size_t i = 0; i < r.beyond.size(); ++i) EXPECT_EQ(r.beyond[i], all.beyond[i]) << "chunk " << chunk;
+      EXPECT_FALSE(m.was_cut(0));
+    }
+  }
+}
+
 TEST(PeopleCollision, MixtureIsTheMeanOfTheFixedBetaComponents) {
   // With `mixture` the disc mass per step is the mean over the K β samples of the
   // fixed-β model's; it differs from the moment-matched Gaussian's; a fixed-β

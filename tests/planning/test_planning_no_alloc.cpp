@@ -3,12 +3,14 @@
 // overlay replan, the fallbacks and a polygon footprint.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <vector>
 #include <new>
 
 #include "carenav/planning/astar.hpp"
+#include "carenav/planning/critics/collision_probability_critic.hpp"
 #include "carenav/planning/dwa.hpp"
 #include "allocation_counter.hpp"
 #include "planning_test_worlds.hpp"
@@ -45,6 +47,19 @@ void drive(Planner& planner, const Eigen::Vector2d& blob, int people = 0) {
       const PlanResult r = planner.plan(w, i * 100 * kNsPerMillisecond);
       w.X_map_base = integrate_twist(w.X_map_base, r.cmd, 0.1);
       w.velocity = r.cmd;
+    }
+    if (people >= 4) {
+      // Surrounded, everyone walking in: every candidate too risky (the safety rule).
+      const Pose2 at = w.X_map_base;
+      for (int j = 0; j < people; ++j) {
+        const double a = 6.283185307179586 * j / people;
+        auto& p = w.people[static_cast<std::size_t>(j)];
+        p.p_map = at.translation() + 0.9 * Eigen::Vector2d(std::cos(a), std::sin(a));
+        p.v_map = -0.5 * Eigen::Vector2d(std::cos(a), std::sin(a));
+        p.cov = Eigen::Matrix4d::Identity() * 0.01;
+      }
+      w.stamp = w.laser_stamp = w.people_stamp = 6 * kNsPerSecond;
+      (void)planner.plan(w, 6 * kNsPerSecond);
     }
     w.velocity = {0.8, 0.0};  // fallbacks: nothing valid at full speed toward the blob
     w.X_map_base = {blob.x() - 1.4, blob.y(), 0.0};
@@ -87,6 +102,7 @@ TEST(NoAllocation, PlannerCyclesWithGdwaMoAndPeople) {
 TEST(NoAllocation, PlannerCyclesWithPaAndPeople) {
   // The probabilistic variants: people model, static sigma points, the safety rule.
   const auto map = test::corridor_map(20.0, 3.0, 0.05, 0.1);
+  std::uint64_t cut = 0, settled = 0;
   for (const char* variant : {"pa", "pa-beta"}) {
     for (const char* policy : {"trajectory", "step"}) {
       PlannerConfig cfg;
@@ -95,8 +111,15 @@ TEST(NoAllocation, PlannerCyclesWithPaAndPeople) {
       Planner planner(map, cfg);
       ASSERT_TRUE(planner.set_goal({18.0, 1.6}));
       drive(planner, {4.0, 1.4}, 12);
+      const auto* c = static_cast<const CollisionProbabilityCritic*>(planner.critics().find(CollisionProbabilityCritic::kName));
+      ASSERT_NE(c, nullptr);
+      cut += c->stats().cut;
+      settled += c->stats().settled;
     }
   }
+  // The early exit and the safety rule's settling ran under the counter.
+  EXPECT_GT(cut, 0u);
+  EXPECT_GT(settled, 0u);
 }
 
 TEST(NoAllocation, PlannerCyclesWithPaAndAPolygonFootprint) {

@@ -67,6 +67,12 @@ PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int
   const std::size_t m = static_cast<std::size_t>(chunk_) * static_cast<std::size_t>(steps_);
   for (auto* a : {&px_, &py_, &rxx_, &rxy_, &ryy_, &surv_}) a->assign(m, 0.0);
   chunk_index_.assign(static_cast<std::size_t>(chunk_), 0);
+  active_.assign(static_cast<std::size_t>(chunk_), 0);
+  partial_.assign(static_cast<std::size_t>(chunk_), 0.0);
+  cut_.assign(static_cast<std::size_t>(chunk_), 0);
+  cut_step_.assign(static_cast<std::size_t>(chunk_), 0);
+  first_.assign(static_cast<std::size_t>(chunk_), 0);
+  pending_.assign(static_cast<std::size_t>(chunk_), 0);
   acc_.assign(static_cast<std::size_t>(chunk_), 0.0);
   box_.assign(static_cast<std::size_t>(steps_) * 5, 0.0);
   // Q(z) = negligible_probability: a Gaussian along any direction puts less mass
@@ -94,6 +100,7 @@ IntentionMoments PeopleCollisionModel::moments_at(double t) const {
 }
 
 void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, double time_offset_s) {
+  resumable_ = nullptr;  // the chunk arrays hold the previous prediction's results
   time_offset_ = std::isfinite(time_offset_s) ? std::max(time_offset_s, 0.0) : 0.0;
   n_people_ = 0;
   const double horizon = steps_ * dt_;
@@ -188,18 +195,50 @@ double PeopleCollisionModel::pair_probability(double dx, double dy, double sxx, 
 }
 
 void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* idx, int n, const Pose2& start,
-                                          const PoseCovariance& P0, double robot_radius, std::span<double> p_step) {
+                                          const PoseCovariance& P0, double robot_radius, bool unexplored,
+                                          const RiskCutoff& cutoff, std::span<const std::uint8_t> redo, bool resume,
+                                          std::span<double> p_step, std::span<double> p_beyond) {
+  const auto wanted = [&](int i) {
+    const auto t = static_cast<std::size_t>(idx[i]);
+    return redo.empty() || (t < redo.size() && redo[t] != 0);
+  };
+  int* act = active_.data();
+  int na = 0;
+  for (int i = 0; i < n; ++i) {
+    if (wanted(i)) act[na++] = i;
+  }
+  if (na == 0) return;
   const int steps = std::min(steps_, b.steps);
   const auto un = static_cast<std::size_t>(n);
   constexpr double kInf = std::numeric_limits<double>::infinity();
+  const bool record = static_cast<std::size_t>(b.count) <= cut_.size();  // else was_cut() cannot tell
+  const bool cutting = cutoff.above < kInf && record;
+  // resume: the chunk's arrays are still those of the last call; each wanted
+  // trajectory goes on from the step after its cut (from 0 if it was not cut),
+  // entering the active list at that step.
+  int* first = first_.data();
+  int* waiting = pending_.data();
+  int n_waiting = 0;
+  if (resume) {
+    for (int a = 0; a < na; ++a) {
+      const int i = act[a];
+      const auto t = static_cast<std::size_t>(idx[i]);
+      first[i] = cut_[t] ? cut_step_[t] + 1 : 0;
+      for (int k = first[i]; k < steps; ++k) surv_[static_cast<std::size_t>(k) * un + static_cast<std::size_t>(i)] = 1.0;
+      if (first[i] == 0) partial_[static_cast<std::size_t>(i)] = cutoff.step_policy ? 0.0 : 1.0;
+      cut_[t] = 0;
+      waiting[n_waiting++] = i;
+    }
+    na = 0;
+  }
   // Step-major copies of the poses and the robot's covariance along each trajectory.
-  for (int k = 0; k < steps; ++k) {
+  for (int k = 0; k < steps && !resume; ++k) {
     double* box = box_.data() + 5 * static_cast<std::size_t>(k);
     box[0] = box[1] = kInf;
     box[2] = box[3] = -kInf;
     box[4] = 0.0;
   }
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < n && !resume; ++i) {
     const double v = std::abs(b.v[static_cast<std::size_t>(idx[i])]);
     for (int k = 0; k < steps; ++k) {
       const std::size_t src = b.at(idx[i], k), dst = static_cast<std::size_t>(k) * un + static_cast<std::size_t>(i);
@@ -219,8 +258,27 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
       box[4] = std::max(box[4], max_eigenvalue(rxx_[dst], rxy_[dst], ryy_[dst]));
     }
   }
+  // act[0 .. na): the chunk positions still evaluated. The bounding boxes above
+  // stay those of the whole chunk, so the values of the trajectories evaluated
+  // depend neither on cuts nor on `redo` and `resume`.
+  for (int a = 0; a < na; ++a) {
+    partial_[static_cast<std::size_t>(act[a])] = cutoff.step_policy ? 0.0 : 1.0;
+    if (record) cut_[static_cast<std::size_t>(idx[act[a]])] = 0;
+  }
+  // Margin over the bound: the critic's sum in its own order must stay above it too.
+  const double cut_above = cutoff.above + 1e-9;
+  double discount = 1.0;  // γ^k
   const double z = z_negligible_;
-  for (int k = 0; k < steps; ++k) {
+  for (int k = 0; k < steps && na + n_waiting > 0; ++k, discount *= cutoff.discount) {
+    for (int q = 0; q < n_waiting;) {
+      if (first[waiting[q]] == k) {
+        act[na++] = waiting[q];
+        waiting[q] = waiting[--n_waiting];
+      } else {
+        ++q;
+      }
+    }
+    if (na == 0) continue;
     const double* box = box_.data() + 5 * static_cast<std::size_t>(k);
     const std::size_t o = static_cast<std::size_t>(k) * un;
     const double* px = px_.data() + o;
@@ -232,17 +290,18 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
     const double sr_max = std::sqrt(std::max(0.0, box[4]));
     // One Gaussian of person j against every trajectory of the chunk: `use(i, P)`
     // takes each disc mass that is not provably negligible.
-    const auto component = [&](std::size_t a, double R, auto&& use) {
-      const double mx = mx_[a], my = my_[a];
+    const auto component = [&](std::size_t g, double R, auto&& use) {
+      const double mx = mx_[g], my = my_[g];
       // σ_max(Σp + Σr) ≤ σ_max(Σp) + σ_max(Σr): one bound for the whole step.
-      const double reach = R + z * (sig_[a] + sr_max);
+      const double reach = R + z * (sig_[g] + sr_max);
       if (!(box_distance2(mx, my, box) <= reach * reach)) return false;
       const double r2 = reach * reach;
-      const double cxx = cxx_[a], cxy = cxy_[a], cyy = cyy_[a];
+      const double cxx = cxx_[g], cxy = cxy_[g], cyy = cyy_[g];
       const double w = kDiscSeriesSigma * R;
-      if (lmin_[a] >= w * w) {
+      if (lmin_[g] >= w * w) {
         // λ_min only grows with the robot's covariance: the series holds for every pair.
-        for (int i = 0; i < n; ++i) {
+        for (int a = 0; a < na; ++a) {
+          const int i = act[a];
           const double dx = mx - px[i], dy = my - py[i];
           if (!(dx * dx + dy * dy <= r2)) continue;
           const double sxx = cxx + rxx[i], sxy = cxy + rxy[i], syy = cyy + ryy[i];
@@ -251,7 +310,8 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
           ++last_integrals_;
         }
       } else {
-        for (int i = 0; i < n; ++i) {
+        for (int a = 0; a < na; ++a) {
+          const int i = act[a];
           const double dx = mx - px[i], dy = my - py[i];
           if (!(dx * dx + dy * dy <= r2)) continue;
           use(i, pair_probability(dx, dy, cxx + rxx[i], cxy + rxy[i], cyy + ryy[i], R));
@@ -268,30 +328,124 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
       // Mixture: the person's disc mass is the components' mean, then one factor.
       const double wc = 1.0 / comps_;
       double* acc = acc_.data();
-      std::fill(acc, acc + n, 0.0);
+      for (int a = 0; a < na; ++a) acc[act[a]] = 0.0;
       bool touched = false;
       for (int c = 0; c < comps_; ++c) {
         touched = component(at(j, k, c), R, [acc, wc](int i, double p) { acc[i] += wc * p; }) || touched;
       }
       if (touched) {
-        for (int i = 0; i < n; ++i) surv[i] *= 1.0 - std::min(acc[i], 1.0);
+        for (int a = 0; a < na; ++a) surv[act[a]] *= 1.0 - std::min(acc[act[a]], 1.0);
       }
     }
+    if (cutting) {
+      // The policy's risk so far is a lower bound of the final one: past the
+      // bound, the trajectory is rejected whatever follows.
+      int kept = 0;
+      for (int a = 0; a < na; ++a) {
+        const int i = act[a];
+        double& r = partial_[static_cast<std::size_t>(i)];
+        bool above;
+        if (cutoff.step_policy) {
+          r += discount * (1.0 - surv[i]);
+          above = r > cut_above;
+        } else {
+          r *= surv[i];
+          above = 1.0 - r > cut_above;
+        }
+        if (above) {
+          ++last_cut_;
+          cut_[static_cast<std::size_t>(idx[i])] = 1;
+          cut_step_[static_cast<std::size_t>(idx[i])] = k;
+        } else {
+          act[kept++] = i;
+        }
+      }
+      na = kept;
+    }
   }
+  // Resumed trajectories cut at the last step: complete but for p_beyond, which
+  // the new bound may now want.
+  for (int q = 0; q < n_waiting; ++q) {
+    const int i = waiting[q];
+    const double r = partial_[static_cast<std::size_t>(i)];
+    if (cutting && (cutoff.step_policy ? r : 1.0 - r) > cut_above) {
+      ++last_cut_;
+      cut_[static_cast<std::size_t>(idx[i])] = 1;
+      cut_step_[static_cast<std::size_t>(idx[i])] = steps - 1;
+    } else {
+      act[na++] = i;
+    }
+  }
+  // Steps after a cut kept their survival of 1: 0 there.
   for (int i = 0; i < n; ++i) {
+    if (!wanted(i)) continue;
     for (int k = 0; k < b.steps; ++k) {
       p_step[b.at(idx[i], k)] =
           k < steps ? 1.0 - surv_[static_cast<std::size_t>(k) * un + static_cast<std::size_t>(i)] : 0.0;
     }
+    p_beyond[static_cast<std::size_t>(idx[i])] = 0.0;
   }
+  if (unexplored && n_people_ > 0 && b.steps > 0) {
+    for (int a = 0; a < na; ++a) {
+      const int i = idx[act[a]];
+      p_beyond[static_cast<std::size_t>(i)] = beyond_probability(b, i, start, P0, robot_radius);
+    }
+  }
+}
+
+double PeopleCollisionModel::beyond_probability(const TrajectoryBatch& b, int i, const Pose2& start,
+                                                const PoseCovariance& P0, double robot_radius) {
+  // The earliest time after the horizon at which each person could touch the
+  // robot if it kept its command: both the gap along the robot's heading and
+  // the gap across it must close, the person at most at max_person_speed.
+  const double v = b.v[static_cast<std::size_t>(i)];
+  const int steps = std::min(steps_, b.steps);
+  const std::size_t e = b.last(i);
+  const double T = b.steps * b.dt;
+  const double hx = std::cos(b.yaw[e]), hy = std::sin(b.yaw[e]);
+  const double u = cfg_.max_person_speed;
+  double survive = 1.0;
+  for (int j = 0; j < n_people_; ++j) {
+    // The geometry from the mean at the last step (the components' mean in a mixture).
+    double lx = 0.0, ly = 0.0;
+    for (int c = 0; c < comps_; ++c) {
+      const std::size_t a = at(j, steps - 1, c);
+      lx += mx_[a];
+      ly += my_[a];
+    }
+    lx /= comps_;
+    ly /= comps_;
+    const double R = robot_radius + radius_[static_cast<std::size_t>(j)];
+    const double dx = lx - b.x[e], dy = ly - b.y[e];
+    const double par = dx * hx + dy * hy, perp = std::abs(-dx * hy + dy * hx);
+    const double t_perp = std::max(0.0, perp - R) / u;
+    double t_par = 0.0;
+    if (std::abs(par) > R) {
+      const double closing = par > 0.0 ? std::max(v, 0.0) + u : u - std::max(v, 0.0);
+      t_par = closing > 0.0 ? (std::abs(par) - R) / closing : std::numeric_limits<double>::infinity();
+    }
+    const double tau = std::max(t_perp, t_par);
+    if (!(tau <= cfg_.unexplored_max_s)) continue;
+    const double t = T + tau;
+    const double rx = b.x[e] + std::max(v, 0.0) * tau * hx, ry = b.y[e] + std::max(v, 0.0) * tau * hy;
+    const Gaussian2 g = predict_position(state_[static_cast<std::size_t>(j)], beyond_moments(tau), cfg_.q);
+    const Eigen::Matrix2d S =
+        g.cov + robot_position_covariance(P0, rx - start.x, ry - start.y, std::abs(v) * t, cfg_.robot);
+    survive *= 1.0 - pair_probability(g.mean.x() - rx, g.mean.y() - ry, S(0, 0), 0.5 * (S(0, 1) + S(1, 0)), S(1, 1), R);
+  }
+  return 1.0 - survive;
 }
 
 void PeopleCollisionModel::evaluate(const TrajectoryBatch& b, const Pose2& start, const PoseCovariance& P0_in,
                                     double robot_radius, bool unexplored, std::span<double> p_step,
-                                    std::span<double> p_beyond, std::span<const std::uint8_t> only) {
-  last_integrals_ = 0;
-  last_quadratures_ = 0;
-  last_table_ = 0;
+                                    std::span<double> p_beyond, std::span<const std::uint8_t> only,
+                                    const RiskCutoff& cutoff, std::span<const std::uint8_t> redo) {
+  if (redo.empty()) {
+    last_integrals_ = 0;
+    last_quadratures_ = 0;
+    last_table_ = 0;
+    last_cut_ = 0;
+  }
   PoseCovariance P0 = P0_in;
   if (!P0.allFinite()) P0 = PoseCovariance::Identity();  // no fix quality known: 1 m, 1 rad
   P0 = 0.5 * (P0 + P0.transpose()).eval();
@@ -302,67 +456,31 @@ void PeopleCollisionModel::evaluate(const TrajectoryBatch& b, const Pose2& start
       P0 = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
     }
   }
-  const int steps = std::min(steps_, b.steps);
   const bool masked = !only.empty();
   const auto wanted = [&](int i) { return !masked || (static_cast<std::size_t>(i) < only.size() && only[static_cast<std::size_t>(i)]); };
+  int total = 0;
+  for (int i = 0; i < b.count; ++i) total += wanted(i) ? 1 : 0;
+  // One chunk left as the last call left it: `redo` goes on from the cuts.
+  const bool resume = !redo.empty() && resumable_ == &b && b.count <= chunk_;
+  if (redo.empty()) resumable_ = total > 0 && b.count <= chunk_ ? &b : nullptr;
   // Chunks of the wanted trajectories' indices (the others cost nothing: 0).
   int n = 0;
   for (int i = 0; i < b.count; ++i) {
     if (!wanted(i)) {
+      if (!redo.empty()) continue;
       for (int k = 0; k < b.steps; ++k) p_step[b.at(i, k)] = 0.0;
+      p_beyond[static_cast<std::size_t>(i)] = 0.0;
       continue;
     }
     chunk_index_[static_cast<std::size_t>(n++)] = i;
     if (n == chunk_) {
-      evaluate_chunk(b, chunk_index_.data(), n, start, P0, robot_radius, p_step);
+      evaluate_chunk(b, chunk_index_.data(), n, start, P0, robot_radius, unexplored, cutoff, redo, resume, p_step,
+                     p_beyond);
       n = 0;
     }
   }
-  if (n > 0) evaluate_chunk(b, chunk_index_.data(), n, start, P0, robot_radius, p_step);
-  for (int i = 0; i < b.count; ++i) {
-    const double v = b.v[static_cast<std::size_t>(i)];
-    double beyond = 0.0;
-    if (unexplored && n_people_ > 0 && b.steps > 0 && wanted(i)) {
-      // The earliest time after the horizon at which each person could touch the
-      // robot if it kept its command: both the gap along the robot's heading and
-      // the gap across it must close, the person at most at max_person_speed.
-      const std::size_t e = b.last(i);
-      const double T = b.steps * b.dt;
-      const double hx = std::cos(b.yaw[e]), hy = std::sin(b.yaw[e]);
-      const double u = cfg_.max_person_speed;
-      double survive = 1.0;
-      for (int j = 0; j < n_people_; ++j) {
-        // The geometry from the mean at the last step (the components' mean in a mixture).
-        double lx = 0.0, ly = 0.0;
-        for (int c = 0; c < comps_; ++c) {
-          const std::size_t a = at(j, std::min(steps, b.steps) - 1, c);
-          lx += mx_[a];
-          ly += my_[a];
-        }
-        lx /= comps_;
-        ly /= comps_;
-        const double R = robot_radius + radius_[static_cast<std::size_t>(j)];
-        const double dx = lx - b.x[e], dy = ly - b.y[e];
-        const double par = dx * hx + dy * hy, perp = std::abs(-dx * hy + dy * hx);
-        const double t_perp = std::max(0.0, perp - R) / u;
-        double t_par = 0.0;
-        if (std::abs(par) > R) {
-          const double closing = par > 0.0 ? std::max(v, 0.0) + u : u - std::max(v, 0.0);
-          t_par = closing > 0.0 ? (std::abs(par) - R) / closing : std::numeric_limits<double>::infinity();
-        }
-        const double tau = std::max(t_perp, t_par);
-        if (!(tau <= cfg_.unexplored_max_s)) continue;
-        const double t = T + tau;
-        const double rx = b.x[e] + std::max(v, 0.0) * tau * hx, ry = b.y[e] + std::max(v, 0.0) * tau * hy;
-        const Gaussian2 g = predict_position(state_[static_cast<std::size_t>(j)], beyond_moments(tau), cfg_.q);
-        const Eigen::Matrix2d S =
-            g.cov + robot_position_covariance(P0, rx - start.x, ry - start.y, std::abs(v) * t, cfg_.robot);
-        survive *= 1.0 - pair_probability(g.mean.x() - rx, g.mean.y() - ry, S(0, 0), 0.5 * (S(0, 1) + S(1, 0)), S(1, 1), R);
-      }
-      beyond = 1.0 - survive;
-    }
-    p_beyond[static_cast<std::size_t>(i)] = beyond;
-  }
+  if (n > 0) evaluate_chunk(b, chunk_index_.data(), n, start, P0, robot_radius, unexplored, cutoff, redo, resume, p_step,
+                     p_beyond);
 }
 
 }  // namespace carenav::planning

@@ -89,13 +89,14 @@ bool StaticCollisionModel::hits(double x, double y, double yaw, const ObstacleVi
 
 void StaticCollisionModel::accumulate(const TrajectoryBatch& b, const Pose2& start, const PoseCovariance& P0,
                                       const ObstacleView& obs, const estimation::LocalCostmap& costmap,
-                                      std::span<double> p_step) {
+                                      std::span<double> p_step, std::span<const std::uint8_t> only) {
   // The planner shrinks the radius it checks when the robot already starts too
   // close (its escape rule): then the batch's clearances say nothing about ours.
   const bool clearances_usable =
       std::min(obs.costmap_distance(start.x, start.y), obs.static_distance(start.x, start.y)) >= inscribed_;
   for (int i = 0; i < b.count; ++i) {
     if (!b.valid[static_cast<std::size_t>(i)] || b.steps <= 0) continue;
+    if (!only.empty() && !(static_cast<std::size_t>(i) < only.size() && only[static_cast<std::size_t>(i)])) continue;
     const double v = std::abs(b.v[static_cast<std::size_t>(i)]);
     {
       // Exact skip: distances are 1-Lipschitz, so no sigma point (at most √(n + κ)

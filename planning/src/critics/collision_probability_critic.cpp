@@ -75,44 +75,63 @@ CollisionProbabilityCritic::CollisionProbabilityCritic(const CollisionProbabilit
       static_(footprint, cfg.people.robot),
       p_step_(static_cast<std::size_t>(max_trajectories) * static_cast<std::size_t>(steps), 0.0),
       p_beyond_(static_cast<std::size_t>(max_trajectories), 0.0),
-      risk_(static_cast<std::size_t>(max_trajectories), 0.0) {}
+      risk_(static_cast<std::size_t>(max_trajectories), 0.0),
+      bound_(static_cast<std::size_t>(max_trajectories), 0),
+      redo_(static_cast<std::size_t>(max_trajectories), 0) {}
+
+RiskCutoff CollisionProbabilityCritic::cutoff_at(double above) const {
+  return {above, cfg_.step_policy(), cfg_.step_discount};
+}
 
 void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticContext& ctx,
-                                         std::span<const std::uint8_t> valid) {
-  risk_batch_ = nullptr;
-  risk_count_ = 0;
-  if (static_cast<std::size_t>(b.count) > risk_.size() ||
-      static_cast<std::size_t>(b.count) * static_cast<std::size_t>(b.steps) > p_step_.size() || ctx.world == nullptr) {
-    return;  // larger than configured: no risk known (the critic then scores 0)
+                                         std::span<const std::uint8_t> valid, const RiskCutoff& cutoff,
+                                         std::span<const std::uint8_t> redo) {
+  const bool again = !redo.empty();
+  if (!again) {
+    risk_batch_ = nullptr;
+    risk_count_ = 0;
+    if (static_cast<std::size_t>(b.count) > risk_.size() ||
+        static_cast<std::size_t>(b.count) * static_cast<std::size_t>(b.steps) > p_step_.size() ||
+        ctx.world == nullptr) {
+      return;  // larger than configured: no risk known (the critic then scores 0)
+    }
+  } else if (risk_batch_ != &b) {
+    return;
   }
   const auto& world = *ctx.world;
   const PoseCovariance P0 = capped(world.pose_cov, cfg_);
   const std::span<double> p_step(p_step_.data(), static_cast<std::size_t>(b.count) * static_cast<std::size_t>(b.steps));
   const std::span<double> p_beyond(p_beyond_.data(), static_cast<std::size_t>(b.count));
-  const double age = to_seconds(ctx.rollout_start - world.people_stamp);
-  if (!world.people.empty() && !(age <= cfg_.max_age_s)) {
-    stats_.stale_people += world.people.size();
-    people_.predict({}, 0.0);
-  } else {
-    people_.predict(world.people, age);
+  if (!again) {
+    const double age = to_seconds(ctx.rollout_start - world.people_stamp);
+    if (!world.people.empty() && !(age <= cfg_.max_age_s)) {
+      stats_.stale_people += world.people.size();
+      people_.predict({}, 0.0);
+    } else {
+      people_.predict(world.people, age);
+    }
   }
   // Trajectories already rejected (e.g. by the footprint check) are not scored.
-  people_.evaluate(b, ctx.X_map_base, P0, robot_radius_, cfg_.unexplored, p_step, p_beyond, valid);
+  people_.evaluate(b, ctx.X_map_base, P0, robot_radius_, cfg_.unexplored, p_step, p_beyond, valid, cutoff, redo);
   if (cfg_.static_obstacles && ctx.nf != nullptr) {
     const ObstacleView obs(world.costmap, ctx.nf->grid());
-    if (obs.costmap_ok()) static_.accumulate(b, ctx.X_map_base, P0, obs, world.costmap, p_step);
+    if (obs.costmap_ok()) static_.accumulate(b, ctx.X_map_base, P0, obs, world.costmap, p_step, redo);
   }
   const bool step = cfg_.step_policy();
+  // Past a bound of 1 the step policy's risk is exactly 1 (it saturates).
+  const bool saturated = step && cutoff.above >= 1.0;
   const double g = cfg_.step_discount;
   for (int i = 0; i < b.count; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    if (again && !redo[ui]) continue;
     const double* p = p_step_.data() + b.at(i, 0);
     double r = 0.0;
     if (step) {
       double w = 1.0;
       for (int k = 0; k < b.steps; ++k, w *= g) r += w * p[k];
-      r = std::min(1.0, r + w * p_beyond_[static_cast<std::size_t>(i)]);
+      r = std::min(1.0, r + w * p_beyond_[ui]);
     } else {
-      double survive = 1.0 - p_beyond_[static_cast<std::size_t>(i)];
+      double survive = 1.0 - p_beyond_[ui];
       for (int k = 0; k < b.steps; ++k) survive *= 1.0 - p[k];
       r = 1.0 - survive;
     }
@@ -120,25 +139,71 @@ void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticC
       ++stats_.non_finite;
       r = 1.0;
     }
-    risk_[static_cast<std::size_t>(i)] = std::clamp(r, 0.0, 1.0);
+    risk_[ui] = std::clamp(r, 0.0, 1.0);
+    bound_[ui] = people_.was_cut(i) && !saturated ? 1 : 0;
   }
   risk_count_ = b.count;
   risk_batch_ = &b;
 }
 
+void CollisionProbabilityCritic::settle_least_risky(const TrajectoryBatch& b, const CriticContext& ctx,
+                                                    std::span<const std::uint8_t> valid, int lowest) {
+  // A cut candidate's risk is a lower bound of its full one. The lowest bound
+  // first, in full: that gives an upper bound of the least risk. Then every cut
+  // candidate whose bound lies within fallback_margin of it, stopped past that
+  // limit: the least risky and those within the margin of it are then all exact
+  // (the least risk can only have gone down), and the rest are provably beyond.
+  ++stats_.settled;
+  const auto n = static_cast<std::size_t>(b.count);
+  std::fill(redo_.begin(), redo_.begin() + static_cast<std::ptrdiff_t>(n), std::uint8_t{0});
+  const auto lo = static_cast<std::size_t>(lowest);
+  if (bound_[lo]) {
+    redo_[lo] = 1;
+    ++stats_.resumed;
+    compute(b, ctx, valid, cutoff_at(1.0), {redo_.data(), n});
+    redo_[lo] = 0;
+  }
+  double least = 2.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (valid[i] && !bound_[i]) least = std::min(least, risk_[i]);
+  }
+  const double limit = least + cfg_.fallback_margin;
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (valid[i] && bound_[i] && risk_[i] <= limit) {
+      redo_[i] = 1;
+      any = true;
+      ++stats_.resumed;
+    }
+  }
+  if (any) compute(b, ctx, valid, cutoff_at(cfg_.step_policy() ? std::min(limit, 1.0) : limit), {redo_.data(), n});
+}
+
 int CollisionProbabilityCritic::reject(const TrajectoryBatch& b, const CriticContext& ctx, std::span<std::uint8_t> valid) {
   ++stats_.calls;
   fallback_ = false;
-  compute(b, ctx, valid);
+  // With the early exit, the candidates cut short are rejected anyway when some
+  // other stays under the bound; the rest are exact.
+  compute(b, ctx, valid, cfg_.early_exit ? cutoff_at(cfg_.reject_above) : RiskCutoff{});
   if (risk_batch_ != &b) return 0;
   int best = -1, candidates = 0, above = 0;
-  for (int i = 0; i < b.count; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    if (!valid[ui]) continue;
-    ++candidates;
-    if (risk_[ui] > cfg_.reject_above) ++above;
-    if (best < 0 || risk_[ui] < risk_[static_cast<std::size_t>(best)]) best = i;
+  const auto count = [&] {
+    best = -1;
+    candidates = above = 0;
+    for (int i = 0; i < b.count; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      if (!valid[ui]) continue;
+      ++candidates;
+      if (risk_[ui] > cfg_.reject_above) ++above;
+      if (best < 0 || risk_[ui] < risk_[static_cast<std::size_t>(best)]) best = i;
+    }
+  };
+  count();
+  if (candidates > 0 && above == candidates && b.count > 1 && people_.last_cut() > 0) {
+    settle_least_risky(b, ctx, valid, best);
+    count();
   }
+  stats_.cut += static_cast<std::uint64_t>(people_.last_cut());
   if (candidates == 0 || above == 0) return 0;
   int rejected = 0;
   // Safety rule: every candidate too risky → keep the least risky one only. A

@@ -14,6 +14,7 @@
 // same bound first, then the closed-form series when the combined Gaussian is
 // wider than the disc (most pairs late in the horizon), else the quadrature.
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -51,6 +52,18 @@ struct PeopleCollisionConfig {
   void validate(Validator& v) const;
 };
 
+/// Early exit for evaluate(): a trajectory whose people risk alone already exceeds
+/// `above` under the critic's cost policy is past that bound whatever its later
+/// steps hold (the risk only grows with steps, people and the static term), so its
+/// remaining steps are not evaluated. Its p_step then stops at that step (a lower
+/// bound of the full risk, still above the bound) and p_beyond is 0. Under the
+/// step policy, whose risk saturates at 1, a cut with above ≥ 1 loses nothing.
+struct RiskCutoff {
+  double above = std::numeric_limits<double>::infinity();  ///< stop once the risk > above
+  bool step_policy = true;   ///< risk Σ_k γ^k P_k, else 1 − Π_k (1 − P_k)
+  double discount = 1.0;     ///< γ of the step policy
+};
+
 class PeopleCollisionModel {
  public:
   /// Sized for `steps` poses every `dt` s, up to `max_people` and batches of up to
@@ -72,10 +85,16 @@ class PeopleCollisionModel {
   /// false). `start`: the pose the trajectories start from, `P0` its covariance;
   /// `robot_radius`: the footprint's circumscribed radius. `only`, if not empty:
   /// just the trajectories i with only[i] ≠ 0 (those still valid), the others
-  /// get 0. Real-time safe.
+  /// get 0. `cutoff`: stop early on trajectories past its bound (was_cut()); the
+  /// values of the others are exactly those of a full evaluation. `redo`, if not
+  /// empty: evaluate again just the trajectories i with redo[i] ≠ 0 (of `only`) after
+  /// a call with the same batch, people and `only`, leaving the others' values as
+  /// they are; theirs come out bit-identical to that first call's without a cut.
+  /// Real-time safe.
   void evaluate(const TrajectoryBatch& batch, const Pose2& start, const PoseCovariance& P0, double robot_radius,
                 bool unexplored, std::span<double> p_step, std::span<double> p_beyond,
-                std::span<const std::uint8_t> only = {});
+                std::span<const std::uint8_t> only = {}, const RiskCutoff& cutoff = {},
+                std::span<const std::uint8_t> redo = {});
 
   int people() const { return n_people_; }
   /// Predicted position of person j at step k (after predict()): the moment-
@@ -90,6 +109,13 @@ class PeopleCollisionModel {
   std::uint64_t last_quadratures() const { return last_quadratures_; }
   /// Of last_integrals(), those taken from the isotropic table (DiscMassTable).
   std::uint64_t last_table_lookups() const { return last_table_; }
+  /// Trajectories the last evaluate() stopped early (RiskCutoff): their values are
+  /// lower bounds, above the cutoff.
+  int last_cut() const { return last_cut_; }
+  /// Whether trajectory i was stopped early by the last evaluate() that computed it.
+  bool was_cut(int i) const {
+    return i >= 0 && static_cast<std::size_t>(i) < cut_.size() && cut_[static_cast<std::size_t>(i)] != 0;
+  }
 
  private:
   IntentionMoments moments_at(double t) const;
@@ -99,7 +125,12 @@ class PeopleCollisionModel {
   static constexpr double kBeyondStep = 0.05;  ///< s between table entries
   /// One chunk of the batch's trajectories: idx[0 .. n).
   void evaluate_chunk(const TrajectoryBatch& b, const int* idx, int n, const Pose2& start, const PoseCovariance& P0,
-                      double robot_radius, std::span<double> p_step);
+                      double robot_radius, bool unexplored, const RiskCutoff& cutoff,
+                      std::span<const std::uint8_t> redo, bool resume, std::span<double> p_step,
+                      std::span<double> p_beyond);
+  /// The probability at the earliest contact beyond the horizon of trajectory i.
+  double beyond_probability(const TrajectoryBatch& b, int i, const Pose2& start, const PoseCovariance& P0,
+                            double robot_radius);
   /// Disc mass of N((dx, dy), S) for contact radius R: 0 under the bound, else the
   /// series or the quadrature. Real-time safe.
   double pair_probability(double dx, double dy, double sxx, double sxy, double syy, double R);
@@ -123,6 +154,12 @@ class PeopleCollisionModel {
   int chunk_ = 0;
   std::vector<double> px_, py_, rxx_, rxy_, ryy_, surv_;
   std::vector<int> chunk_index_;  ///< the chunk's trajectory indices
+  std::vector<int> active_;       ///< chunk positions still evaluated (RiskCutoff)
+  std::vector<double> partial_;   ///< per chunk position: the policy's risk so far
+  std::vector<std::uint8_t> cut_;  ///< per trajectory: stopped early (was_cut)
+  std::vector<int> cut_step_;      ///< per trajectory: the step it was stopped after
+  std::vector<int> first_, pending_;  ///< resume: per chunk position its first step; those not yet active
+  const TrajectoryBatch* resumable_ = nullptr;  ///< the batch whose single chunk the arrays hold
   std::vector<double> acc_;       ///< mixture: one person's disc mass per trajectory of the chunk
   std::vector<double> box_;  ///< per step: x0, y0, x1, y1, σ_max of the robot
   double z_negligible_ = 0.0;  ///< the strip bound's z for negligible_probability
@@ -135,6 +172,7 @@ class PeopleCollisionModel {
   double time_offset_ = 0.0;
   int n_people_ = 0;
   std::uint64_t skipped_ = 0, repaired_ = 0, last_integrals_ = 0, last_quadratures_ = 0, last_table_ = 0;
+  int last_cut_ = 0;
 };
 
 }  // namespace carenav::planning

@@ -31,9 +31,11 @@ class StaticCollisionModel {
   /// probability into p_step[i·steps + k] as 1 − (1 − p)(1 − P_static). `P0`: the
   /// start pose covariance (positive semi-definite). Trajectories whose
   /// b.min_clearance (the planner's rollout) exceeds every sigma point's reach are
-  /// skipped exactly (distance fields are 1-Lipschitz). Real-time safe.
+  /// skipped exactly (distance fields are 1-Lipschitz). `only`, if not empty: just
+  /// the trajectories i with only[i] ≠ 0. Real-time safe.
   void accumulate(const TrajectoryBatch& b, const Pose2& start, const PoseCovariance& P0, const ObstacleView& obs,
-                  const estimation::LocalCostmap& costmap, std::span<double> p_step);
+                  const estimation::LocalCostmap& costmap, std::span<double> p_step,
+                  std::span<const std::uint8_t> only = {});
 
   /// Whether the footprint at (x, y, yaw) overlaps an obstacle (the sigma points' test).
   bool hits(double x, double y, double yaw, const ObstacleView& obs, const estimation::LocalCostmap& costmap);

@@ -35,6 +35,11 @@ struct CollisionProbabilityConfig {
   /// Safety rule: of the candidates within this much risk of the least risky one,
   /// the slowest is kept (braking is the predictable choice; 0: the least risky).
   double fallback_margin = 0.1;
+  /// Stop evaluating a candidate once its risk is certain to exceed reject_above
+  /// (and, under the safety rule, to be out of the running). The decisions and the
+  /// kept candidates' risks are those of the full evaluation; false evaluates every
+  /// candidate in full (the reference, for checks and timing).
+  bool early_exit = true;
   double beta = 0.61;                 ///< 1/s, β of the fixed-β variant (pa-beta)
   double max_age_s = 1.0;             ///< s: people's estimates older than this are ignored
   double max_pose_sigma_xy = 0.5;     ///< m: the localisation covariance is capped here (lost fix: not the planner's job)
@@ -58,7 +63,8 @@ class CollisionProbabilityCritic final : public Critic {
   int reject(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<std::uint8_t> valid) override;
   bool safety_fallback() const override { return fallback_; }
 
-  /// Risk of each trajectory of the last batch reject() saw (policy value, [0, 1]).
+  /// Risk of each trajectory of the last batch reject() saw (policy value, [0, 1]);
+  /// with early_exit, of a rejected one only a lower bound above the limit it failed.
   std::span<const double> risk() const { return {risk_.data(), static_cast<std::size_t>(risk_count_)}; }
   const CollisionProbabilityConfig& config() const { return cfg_; }
   const PeopleCollisionModel& people_model() const { return people_; }
@@ -69,18 +75,31 @@ class CollisionProbabilityCritic final : public Critic {
     std::uint64_t fallbacks = 0;       ///< cycles in which every candidate exceeded the bound
     std::uint64_t stale_people = 0;    ///< people ignored as older than max_age_s
     std::uint64_t non_finite = 0;      ///< risks that came out non-finite (taken as 1)
+    std::uint64_t cut = 0;             ///< trajectory evaluations stopped early (early_exit)
+    std::uint64_t settled = 0;         ///< safety-rule cycles that evaluated cut candidates further
+    std::uint64_t resumed = 0;         ///< trajectories evaluated again in those cycles
   };
   const Stats& stats() const { return stats_; }
 
  private:
-  /// Risks of the trajectories still `valid` (the others are never chosen).
-  void compute(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid);
+  /// Risks of the trajectories still `valid` (the others are never chosen), those
+  /// past `cutoff` stopped early (bound_). `redo`, if not empty: of the same batch
+  /// again, just the trajectories marked there.
+  void compute(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid,
+               const RiskCutoff& cutoff, std::span<const std::uint8_t> redo = {});
+  RiskCutoff cutoff_at(double above) const;
+  /// Safety rule with early_exit: evaluate further those cut candidates that could
+  /// still be the least risky or within fallback_margin of it.
+  void settle_least_risky(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid,
+                          int lowest);
 
   CollisionProbabilityConfig cfg_;
   double robot_radius_;
   PeopleCollisionModel people_;
   StaticCollisionModel static_;
   std::vector<double> p_step_, p_beyond_, risk_;
+  std::vector<std::uint8_t> bound_;  ///< per trajectory: risk_ is only a lower bound (cut)
+  std::vector<std::uint8_t> redo_;   ///< settle_least_risky's selection
   int risk_count_ = 0;
   const TrajectoryBatch* risk_batch_ = nullptr;
   bool fallback_ = false;

@@ -1,0 +1,155 @@
+// The critic's early exit (early_exit, on by default) against the full evaluation
+// over random crowds: the same candidates kept, the same safety-rule choice, and
+// bit-identical risks of what is kept, under both policies, with and without the
+// unexplored times, static obstacles and the mixture.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "carenav/core/random.hpp"
+#include "carenav/planning/critics/collision_probability_critic.hpp"
+#include "carenav/planning/navigation_function.hpp"
+#include "planning_test_worlds.hpp"
+
+namespace carenav::planning {
+namespace {
+
+constexpr int kV = 6, kW = 9, kSteps = 30;
+constexpr int kTrajectories = kV * kW;
+constexpr double kDt = 0.1;
+
+struct Scene {
+  CollisionProbabilityConfig cfg;
+  bool marginal = true;
+  estimation::WorldSnapshot world;
+};
+
+Scene random_scene(Rng& rng, int n) {
+  Scene s;
+  auto& c = s.cfg;
+  c.policy = rng.uniform() < 0.7 ? "step" : "trajectory";
+  c.unexplored = rng.uniform() < 0.7;
+  const double bounds[] = {0.02, 0.1, 0.3, 0.5, 0.8};
+  c.reject_above = bounds[n % 5];
+  const double margins[] = {0.0, 0.1, 0.3};
+  c.fallback_margin = margins[(n / 5) % 3];
+  c.step_discount = rng.uniform() < 0.5 ? 0.9 : 1.0;
+  c.people.mixture = rng.uniform() < 0.2;
+  s.marginal = rng.uniform() < 0.8;
+  s.world.pose_valid = true;
+  s.world.X_map_base = {5.0, 5.0, rng.uniform(-3.0, 3.0)};
+  const double sp = rng.uniform(0.01, 0.3);
+  s.world.pose_cov = PoseCovariance::Identity() * sp * sp;
+  s.world.pose_cov(2, 2) = 0.01;
+  s.world.costmap = test::make_costmap({5.0, 5.0}, 9.0);
+  if (rng.uniform() < 0.5) test::add_lethal_disc(s.world.costmap, {5.0 + rng.uniform(-2.0, 2.0), 5.0 + rng.uniform(-2.0, 2.0)}, 0.3);
+  test::finalise(s.world.costmap, 0.3);
+  // From nobody near to a dense crowd pressing in: all rejected, some, or none.
+  const int people = 1 + static_cast<int>(rng.uniform() * 40.0);
+  const double near = rng.uniform(0.5, 2.0);
+  for (int j = 0; j < people; ++j) {
+    PersonEstimate p;
+    p.id = static_cast<std::uint32_t>(j + 1);
+    const double a = rng.uniform(-3.2, 3.2), r = rng.uniform(near, near + 3.5);
+    p.p_map = {5.0 + r * std::cos(a), 5.0 + r * std::sin(a)};
+    p.v_map = {rng.uniform(-1.2, 1.2), rng.uniform(-1.2, 1.2)};
+    const double sg = rng.uniform(0.03, 0.4);
+    p.cov = Eigen::Matrix4d::Identity() * sg * sg;
+    p.radius = 0.25;
+    s.world.people.push_back(p);
+  }
+  return s;
+}
+
+struct Outcome {
+  std::vector<std::uint8_t> valid;
+  std::vector<double> cost;
+  bool fallback = false;
+  CollisionProbabilityCritic::Stats stats;
+  std::vector<double> risk;
+};
+
+Outcome evaluate(const Scene& s, bool early_exit, const TrajectoryBatch& proto, const NavigationFunction& nf) {
+  CollisionProbabilityConfig c = s.cfg;
+  c.early_exit = early_exit;
+  CollisionProbabilityCritic critic(c, s.marginal, [] {
+    Footprint f;
+    f.radius = 0.4;
+    return f;
+  }(), kTrajectories, kSteps, kDt);
+  TrajectoryBatch b = proto;
+  CriticContext ctx;
+  ctx.world = &s.world;
+  ctx.nf = &nf;
+  ctx.X_map_base = s.world.X_map_base;
+  Outcome r;
+  critic.reject(b, ctx, b.valid);
+  r.valid = b.valid;
+  r.cost.assign(static_cast<std::size_t>(kTrajectories), -1.0);
+  critic.score(b, ctx, r.cost);
+  r.fallback = critic.safety_fallback();
+  r.stats = critic.stats();
+  r.risk.assign(critic.risk().begin(), critic.risk().end());
+  return r;
+}
+
+TEST(CollisionProbabilityEarlyExit, SameDecisionsAndRisksAsTheFullEvaluation) {
+  const OccupancyGrid map = test::empty_map(200, 200, 0.05);
+  const NavigationFunction nf(map, NavigationFunctionConfig{});
+  Rng rng(20261221);
+  std::uint64_t cut = 0, settled = 0, resumed = 0, fallbacks = 0, partly_rejected = 0;
+  for (int n = 0; n < 120; ++n) {
+    const Scene s = random_scene(rng, n);
+    TrajectoryBatch proto(kTrajectories, kSteps, kDt);
+    for (int a = 0; a < kV; ++a) {
+      for (int w = 0; w < kW; ++w) {
+        proto.set_arc(a * kW + w, s.world.X_map_base, 0.2 * a, -1.2 + 0.3 * w);
+      }
+    }
+    std::fill(proto.valid.begin(), proto.valid.end(), std::uint8_t{1});
+    std::fill(proto.min_clearance.begin(), proto.min_clearance.end(), 0.0);
+    proto.valid[static_cast<std::size_t>(n % kTrajectories)] = 0;  // one already rejected upstream
+    const Outcome full = evaluate(s, false, proto, nf);
+    const Outcome early = evaluate(s, true, proto, nf);
+    const std::string what = "scene " + std::to_string(n) + " policy " + s.cfg.policy + " bound " +
+                             std::to_string(s.cfg.reject_above) + " margin " + std::to_string(s.cfg.fallback_margin);
+    ASSERT_EQ(full.stats.cut, 0u) << what;
+    EXPECT_EQ(early.fallback, full.fallback) << what;
+    ASSERT_EQ(early.valid, full.valid) << what;
+    for (int i = 0; i < kTrajectories; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      if (full.valid[ui]) {
+        EXPECT_EQ(early.cost[ui], full.cost[ui]) << what << " trajectory " << i;
+        EXPECT_EQ(early.risk[ui], full.risk[ui]) << what << " trajectory " << i;
+      } else if (proto.valid[ui]) {
+        // A rejected candidate's risk is exact or a lower bound of it, and still
+        // past what it failed.
+        EXPECT_LE(early.risk[ui], full.risk[ui]) << what << " trajectory " << i;
+        if (!full.fallback) {
+          EXPECT_GT(early.risk[ui], s.cfg.reject_above) << what << " trajectory " << i;
+        }
+      }
+    }
+    cut += early.stats.cut;
+    settled += early.stats.settled;
+    resumed += early.stats.resumed;
+    fallbacks += full.fallback ? 1 : 0;
+    const auto kept = std::count(full.valid.begin(), full.valid.end(), std::uint8_t{1});
+    partly_rejected += !full.fallback && kept > 0 && kept < kTrajectories - 1 ? 1 : 0;
+  }
+  // The scenes must exercise every path: cuts, the safety rule settled from cut
+  // candidates, and scenes where only some candidates are rejected.
+  EXPECT_GT(cut, 100u);
+  EXPECT_GT(settled, 5u);
+  EXPECT_GT(resumed, settled);
+  EXPECT_GT(fallbacks, 5u);
+  EXPECT_GT(partly_rejected, 5u);
+  RecordProperty("cut", static_cast<int>(cut));
+  RecordProperty("settled", static_cast<int>(settled));
+}
+
+}  // namespace
+}  // namespace carenav::planning
