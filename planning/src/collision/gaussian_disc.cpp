@@ -186,7 +186,7 @@ double gaussian_disc_probability_reference(const Eigen::Vector2d& mean, const Ei
   return disc_probability<PreciseRule>(mean, cov, radius);
 }
 
-DiscMassTable::DiscMassTable() : v_(static_cast<std::size_t>(kNt * kNs), 0.0) {
+DiscMassTable::DiscMassTable() : v_(static_cast<std::size_t>(kNt * kNs), 0.0f) {
   for (int j = 0; j < kNs; ++j) {
     const double s = j * kDs;  // σ / R
     for (int i = 0; i < kNt; ++i) {
@@ -199,7 +199,7 @@ DiscMassTable::DiscMassTable() : v_(static_cast<std::size_t>(kNt * kNs), 0.0) {
         const double rho = std::abs(t * s + 1.0);
         p = disc_probability<PreciseRule, false>({rho, 0.0}, s * s * Eigen::Matrix2d::Identity(), 1.0);
       }
-      v_[static_cast<std::size_t>(j * kNt + i)] = p;
+      v_[static_cast<std::size_t>(j * kNt + i)] = static_cast<float>(p);
     }
   }
 }
@@ -210,15 +210,6 @@ const DiscMassTable& DiscMassTable::instance() {
 }
 
 namespace {
-/// Catmull–Rom weights at fraction f of the cell [1, 2] of a 4-node stencil.
-inline void catmull_rom(double f, double* w) {
-  const double f2 = f * f, f3 = f2 * f;
-  w[0] = 0.5 * (-f3 + 2.0 * f2 - f);
-  w[1] = 0.5 * (3.0 * f3 - 5.0 * f2 + 2.0);
-  w[2] = 0.5 * (-3.0 * f3 + 4.0 * f2 + f);
-  w[3] = 0.5 * (f3 - f2);
-}
-
 // Gauss–Hermite rules for E[f(Z)], Z ~ N(0, 1), of 2, 4, 6, 8 and 10 points:
 // positive nodes only (f(±z) share a weight), rule n at [kGhFirst[n/2 − 1], + n/2).
 constexpr std::array<double, 15> kGhNode{
@@ -237,26 +228,25 @@ constexpr std::array<double, 15> kGhWeight{
 constexpr std::array<std::size_t, 5> kGhFirst{0, 1, 3, 6, 10};
 }  // namespace
 
-double DiscMassTable::lookup(double t, const Column& c) const {
+inline double DiscMassTable::lookup(double t, const Column& c) const {
   if (t >= kTMax) return 0.0;
   if (t <= -kTMax) return 1.0;
   const double ft = (t - kT0) * (1.0 / kDt);
   const int i = static_cast<int>(ft);
-  double wt[4];
-  catmull_rom(ft - i, wt);
-  double p = 0.0;
-  for (int b = 0; b < 4; ++b) {
-    const double* row = v_.data() + static_cast<std::ptrdiff_t>((c.j - 1 + b) * kNt + i - 1);
-    p += c.w[b] * (wt[0] * row[0] + wt[1] * row[1] + wt[2] * row[2] + wt[3] * row[3]);
-  }
-  return p;
+  const double a = ft - i;
+  const float* r0 = v_.data() + static_cast<std::ptrdiff_t>(c.j * kNt + i);
+  const float* r1 = r0 + kNt;
+  const double a0 = static_cast<double>(r0[0]), a1 = static_cast<double>(r0[1]);
+  const double b0 = static_cast<double>(r1[0]), b1 = static_cast<double>(r1[1]);
+  const double p0 = a0 + a * (a1 - a0), p1 = b0 + a * (b1 - b0);
+  return p0 + c.w * (p1 - p0);
 }
 
 DiscMassTable::Column DiscMassTable::column(double sigma, double R) {
   Column c;
   const double fs = sigma / R * (1.0 / kDs);
   c.j = static_cast<int>(fs);
-  catmull_rom(fs - c.j, c.w);
+  c.w = fs - c.j;
   return c;
 }
 
@@ -302,12 +292,18 @@ double DiscMassTable::probability(double mx, double my, double sxx, double sxy, 
   // over e; σ, hence the table column, is the same for every node.
   const Column c = column(sigma, R);
   const double inv = 1.0 / sigma;
-  double p = 0.0;
-  for (std::size_t k = kGhFirst[half - 1]; k < kGhFirst[half - 1] + half; ++k) {
-    const double z = kGhNode[k];
+  // The nodes' t first, in one loop the compiler can vectorise (the square roots
+  // are most of the cost), then the table.
+  const std::size_t first = kGhFirst[half - 1];
+  std::array<double, 10> t;
+  for (std::size_t k = 0; k < half; ++k) {
+    const double z = kGhNode[first + k];
     const double ax = mx + z * ux, ay = my + z * uy, bx = mx - z * ux, by = my - z * uy;
-    p += kGhWeight[k] * (lookup((std::sqrt(ax * ax + ay * ay) - R) * inv, c) + lookup((std::sqrt(bx * bx + by * by) - R) * inv, c));
+    t[2 * k] = (std::sqrt(ax * ax + ay * ay) - R) * inv;
+    t[2 * k + 1] = (std::sqrt(bx * bx + by * by) - R) * inv;
   }
+  double p = 0.0;
+  for (std::size_t k = 0; k < half; ++k) p += kGhWeight[first + k] * (lookup(t[2 * k], c) + lookup(t[2 * k + 1], c));
   return std::clamp(p, 0.0, 1.0);
 }
 

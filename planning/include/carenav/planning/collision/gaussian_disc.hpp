@@ -66,23 +66,26 @@ inline double gaussian_disc_series(double mx, double my, double a, double b, dou
 
 /// The intermediate regime without quadrature. A table of the isotropic disc
 /// mass P(|d| < R), d ~ N((ρ, 0), σ² I) (1 − Marcum Q₁(ρ/σ, R/σ)), over t =
-/// (ρ − R)/σ ∈ [−8, 8] and s = σ/R ∈ [0, 1.1], bicubic (Catmull–Rom); an
-/// anisotropic S = λ_min I + (λ_max − λ_min) u uᵀ is the isotropic mass averaged
-/// over the excess along u by 10-point Gauss–Hermite. Valid for kSMin·R ≤ σ_min <
-/// kDiscSeriesSigma·R and λ_max ≤ (1 + kMaxExcess) λ_min; elsewhere
-/// probability() returns −1 and the caller integrates. Error ≤ 1.5e-4 over that
-/// regime (tests, against gaussian_disc_probability_reference: worst 1.0e-4, at
-/// the most anisotropic and narrowest corners).
+/// (ρ − R)/σ ∈ [−8, 8] and s = σ/R ∈ [0, 1.1], bilinear on a grid fine enough
+/// for its error to stay ≤ 2.3e-5 (four loads a lookup: the planner's hottest
+/// line; a bicubic stencil on a 5× coarser grid had the same memory and took 3×
+/// as long); an anisotropic S = λ_min I + (λ_max − λ_min) u uᵀ is the isotropic
+/// mass averaged over the excess along u by 10-point Gauss–Hermite. Valid for
+/// kSMin·R ≤ σ_min < kDiscSeriesSigma·R and λ_max ≤ (1 + kMaxExcess) λ_min;
+/// elsewhere probability() returns −1 and the caller integrates. Error ≤ 1.5e-4
+/// over that regime (tests, against gaussian_disc_probability_reference; the
+/// worst, at the most anisotropic and narrowest corners, is the Gauss–Hermite
+/// rule's).
 class DiscMassTable {
  public:
-  static constexpr double kDt = 0.025, kTMax = 8.0, kT0 = -kTMax - 8 * kDt;
+  static constexpr double kDt = 0.02, kTMax = 8.0, kT0 = -kTMax - 2 * kDt;
   static constexpr int kNt = static_cast<int>(2.0 * (-kT0) / kDt + 1.5);
-  static constexpr double kDs = 0.0125;
-  static constexpr int kNs = static_cast<int>(kDiscSeriesSigma / kDs) + 4;
-  static constexpr double kSMin = 4 * kDs;  ///< narrower: the quadrature (cheap there, few panels)
+  static constexpr double kDs = 0.004;
+  static constexpr int kNs = static_cast<int>(kDiscSeriesSigma / kDs) + 3;
+  static constexpr double kSMin = 0.05;  ///< narrower: the quadrature (cheap there, few panels)
   static constexpr double kMaxExcess = 2.0;
 
-  /// Built once per process on first use (~0.1 s): call it at construction,
+  /// Built once per process on first use (~0.4 s): call it at construction,
   /// never first on the real-time path.
   static const DiscMassTable& instance();
 
@@ -103,15 +106,15 @@ class DiscMassTable {
   double isotropic(double rho, double sigma, double R) const;
 
  private:
-  /// The bicubic stencil along s = σ/R: first row and weights.
+  /// The two rows along s = σ/R: the first and the weight of the second.
   struct Column {
     int j = 0;
-    double w[4] = {};
+    double w = 0.0;
   };
   DiscMassTable();
   static Column column(double sigma, double R);
   double lookup(double t, const Column& c) const;
-  std::vector<double> v_;  ///< [s][t]
+  std::vector<float> v_;  ///< [s][t]; float: half the cache, 6e-8 rounding against the 2.3e-5 budget
 };
 
 }  // namespace carenav::planning
