@@ -372,10 +372,21 @@ TEST_F(PaCorridor, PersonWalkingAtTheRobotMakesItSlowOrSwerve) {
   const double chosen = risk[static_cast<std::size_t>(rp.best_index)];
   EXPECT_FALSE(std::isnan(rp.best_cost));
   if (rp.status == PlanStatus::MinRisk) {
-    // Nothing under the bound: the least risky of the obstacle-free candidates.
-    for (std::size_t i = 0; i < risk.size(); ++i) {
-      if (pa.trajectories().collision_step[i] < 0) {
-        EXPECT_LE(chosen, risk[i]) << i;
+    // Nothing under the bound: the slowest of those within the margin of the least
+    // risky obstacle-free candidate. The early exit leaves only lower bounds of the
+    // others' risks: the full evaluation's, which must choose the same, are read.
+    PlannerConfig c = config();
+    c.collision_probability.early_exit = false;
+    Planner full(map, c);
+    ASSERT_TRUE(full.set_goal({18.0, 2.1}));
+    const PlanResult rf = full.plan(w, 0);
+    EXPECT_EQ(rf.best_index, rp.best_index);
+    const auto* fc = static_cast<const CollisionProbabilityCritic*>(full.critics().find(CollisionProbabilityCritic::kName));
+    ASSERT_NE(fc, nullptr);
+    EXPECT_EQ(fc->risk()[static_cast<std::size_t>(rf.best_index)], chosen);
+    for (std::size_t i = 0; i < fc->risk().size(); ++i) {
+      if (full.trajectories().collision_step[i] < 0) {
+        EXPECT_LE(chosen, fc->risk()[i] + c.collision_probability.fallback_margin) << i;
       }
     }
   } else {

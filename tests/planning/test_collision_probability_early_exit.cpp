@@ -100,7 +100,7 @@ TEST(CollisionProbabilityEarlyExit, SameDecisionsAndRisksAsTheFullEvaluation) {
   const OccupancyGrid map = test::empty_map(200, 200, 0.05);
   const NavigationFunction nf(map, NavigationFunctionConfig{});
   Rng rng(20261221);
-  std::uint64_t cut = 0, settled = 0, resumed = 0, fallbacks = 0, partly_rejected = 0;
+  std::uint64_t cut = 0, settled = 0, resumed = 0, slowest_only = 0, fallbacks = 0, partly_rejected = 0;
   for (int n = 0; n < 120; ++n) {
     const Scene s = random_scene(rng, n);
     TrajectoryBatch proto(kTrajectories, kSteps, kDt);
@@ -136,19 +136,24 @@ TEST(CollisionProbabilityEarlyExit, SameDecisionsAndRisksAsTheFullEvaluation) {
     cut += early.stats.cut;
     settled += early.stats.settled;
     resumed += early.stats.resumed;
+    slowest_only += early.stats.slowest_only;
     fallbacks += full.fallback ? 1 : 0;
     const auto kept = std::count(full.valid.begin(), full.valid.end(), std::uint8_t{1});
     partly_rejected += !full.fallback && kept > 0 && kept < kTrajectories - 1 ? 1 : 0;
   }
   // The scenes must exercise every path: cuts, the safety rule settled from cut
-  // candidates, and scenes where only some candidates are rejected.
+  // candidates (with every candidate within the margin, and not), and scenes
+  // where only some candidates are rejected.
   EXPECT_GT(cut, 100u);
   EXPECT_GT(settled, 5u);
   EXPECT_GT(resumed, settled);
+  EXPECT_GT(slowest_only, 3u);
+  EXPECT_GT(settled, slowest_only + 3u);
   EXPECT_GT(fallbacks, 5u);
   EXPECT_GT(partly_rejected, 5u);
   RecordProperty("cut", static_cast<int>(cut));
   RecordProperty("settled", static_cast<int>(settled));
+  RecordProperty("slowest_only", static_cast<int>(slowest_only));
 }
 
 }  // namespace

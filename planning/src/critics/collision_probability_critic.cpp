@@ -147,36 +147,71 @@ void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticC
 }
 
 void CollisionProbabilityCritic::settle_least_risky(const TrajectoryBatch& b, const CriticContext& ctx,
-                                                    std::span<const std::uint8_t> valid, int lowest) {
-  // A cut candidate's risk is a lower bound of its full one. The lowest bound
-  // first, in full: that gives an upper bound of the least risk. Then every cut
-  // candidate whose bound lies within fallback_margin of it, stopped past that
-  // limit: the least risky and those within the margin of it are then all exact
-  // (the least risk can only have gone down), and the rest are provably beyond.
+                                                    std::span<const std::uint8_t> valid) {
+  // A cut candidate's risk is a lower bound of its full one (bound_), an exact
+  // one's is its own. What the safety rule reads of them decides what is worth
+  // evaluating further.
   ++stats_.settled;
   const auto n = static_cast<std::size_t>(b.count);
-  std::fill(redo_.begin(), redo_.begin() + static_cast<std::ptrdiff_t>(n), std::uint8_t{0});
-  const auto lo = static_cast<std::size_t>(lowest);
-  if (bound_[lo]) {
-    redo_[lo] = 1;
-    ++stats_.resumed;
-    compute(b, ctx, valid, cutoff_at(1.0), {redo_.data(), n});
-    redo_[lo] = 0;
+  const std::span<const std::uint8_t> redo(redo_.data(), n);
+  // redo_ = the cut candidates `pick` selects; false when there are none.
+  const auto select = [&](auto&& pick) {
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      redo_[i] = valid[i] && bound_[i] && pick(i) ? 1 : 0;
+      if (redo_[i]) {
+        any = true;
+        ++stats_.resumed;
+      }
+    }
+    return any;
+  };
+  const auto lowest = [&] {
+    double m = 2.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (valid[i]) m = std::min(m, risk_[i]);
+    }
+    return m;
+  };
+  const double margin = cfg_.fallback_margin;
+  // Crowded: when no exact risk is below 1 − margin, lift the bounds there. If
+  // then every risk is within the margin of the least (all are ≤ 1), the rule
+  // keeps the slowest candidate, and only the slowest ones' risks (the tie-break
+  // and the kept cost) are needed in full.
+  const double lift = 1.0 - margin;
+  bool high = margin > 0.0;
+  for (std::size_t i = 0; i < n && high; ++i) high = !(valid[i] && !bound_[i] && risk_[i] < lift);
+  if (high) {
+    if (select([&](std::size_t i) { return risk_[i] <= lift; })) compute(b, ctx, valid, cutoff_at(lift), redo);
+    if (lowest() + margin >= 1.0) {
+      ++stats_.slowest_only;
+      double slowest = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (valid[i]) slowest = std::min(slowest, std::abs(b.v[i]));
+      }
+      if (select([&](std::size_t i) { return std::abs(b.v[i]) == slowest; })) {
+        compute(b, ctx, valid, cutoff_at(1.0), redo);
+      }
+      return;
+    }
   }
+  // Otherwise the lowest bound first, in full: an upper bound of the least risk.
+  // Then every cut candidate whose bound lies within the margin of it, stopped
+  // past that limit: the least risky and those within the margin of it are then
+  // all exact (the least risk can only have gone down), the rest provably beyond.
+  std::size_t lo = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (valid[i] && (!valid[lo] || risk_[i] < risk_[lo])) lo = i;
+  }
+  if (bound_[lo] && select([&](std::size_t i) { return i == lo; })) compute(b, ctx, valid, cutoff_at(1.0), redo);
   double least = 2.0;
   for (std::size_t i = 0; i < n; ++i) {
     if (valid[i] && !bound_[i]) least = std::min(least, risk_[i]);
   }
-  const double limit = least + cfg_.fallback_margin;
-  bool any = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (valid[i] && bound_[i] && risk_[i] <= limit) {
-      redo_[i] = 1;
-      any = true;
-      ++stats_.resumed;
-    }
+  const double limit = least + margin;
+  if (select([&](std::size_t i) { return risk_[i] <= limit; })) {
+    compute(b, ctx, valid, cutoff_at(cfg_.step_policy() ? std::min(limit, 1.0) : limit), redo);
   }
-  if (any) compute(b, ctx, valid, cutoff_at(cfg_.step_policy() ? std::min(limit, 1.0) : limit), {redo_.data(), n});
 }
 
 int CollisionProbabilityCritic::reject(const TrajectoryBatch& b, const CriticContext& ctx, std::span<std::uint8_t> valid) {
@@ -200,7 +235,7 @@ int CollisionProbabilityCritic::reject(const TrajectoryBatch& b, const CriticCon
   };
   count();
   if (candidates > 0 && above == candidates && b.count > 1 && people_.last_cut() > 0) {
-    settle_least_risky(b, ctx, valid, best);
+    settle_least_risky(b, ctx, valid);
     count();
   }
   stats_.cut += static_cast<std::uint64_t>(people_.last_cut());

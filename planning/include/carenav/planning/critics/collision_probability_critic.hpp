@@ -78,6 +78,7 @@ class CollisionProbabilityCritic final : public Critic {
     std::uint64_t cut = 0;             ///< trajectory evaluations stopped early (early_exit)
     std::uint64_t settled = 0;         ///< safety-rule cycles that evaluated cut candidates further
     std::uint64_t resumed = 0;         ///< trajectories evaluated again in those cycles
+    std::uint64_t slowest_only = 0;    ///< of those, cycles where every candidate was within the margin: only the slowest were needed
   };
   const Stats& stats() const { return stats_; }
 
@@ -90,8 +91,7 @@ class CollisionProbabilityCritic final : public Critic {
   RiskCutoff cutoff_at(double above) const;
   /// Safety rule with early_exit: evaluate further those cut candidates that could
   /// still be the least risky or within fallback_margin of it.
-  void settle_least_risky(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid,
-                          int lowest);
+  void settle_least_risky(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid);
 
   CollisionProbabilityConfig cfg_;
   double robot_radius_;
