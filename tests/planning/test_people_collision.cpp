@@ -179,6 +179,35 @@ TEST(PeopleCollision, MixtureIsTheMeanOfTheFixedBetaComponents) {
   EXPECT_GT(rm.trajectory(0), 0.1);
 }
 
+TEST(PeopleCollision, MixtureUnexploredTimesAreTheComponentsMean) {
+  // Beyond the horizon too, a mixture's disc mass is the mean over its components.
+  // A standing person has the same mean under every β, so the earliest contact
+  // time is the same for each fixed-β model and the mixture.
+  PeopleCollisionConfig cfg;
+  cfg.prior.samples = 5;
+  cfg.mixture = true;
+  PeopleCollisionModel mix(cfg, kSteps, kDt, 4);
+  const auto b = three_commands(0.6);
+  PersonEstimate p = person(3.0, 0.05, 0.0, 0.0, 0.05);
+  p.cov.bottomRightCorner<2, 2>() *= 36.0;  // velocity σ 0.3 m/s: the β matter
+  const std::vector<PersonEstimate> people{p};
+  const Result rm = run(mix, b, people, true);
+  double mean = 0.0;
+  for (double beta : stratified_beta_samples(cfg.prior)) {
+    PeopleCollisionConfig f = cfg;
+    f.intention = PeopleCollisionConfig::Intention::kFixedBeta;
+    f.beta = beta;
+    PeopleCollisionModel one(f, kSteps, kDt, 4);
+    mean += run(one, b, people, true).beyond[0] / 5.0;
+  }
+  cfg.mixture = false;
+  PeopleCollisionModel mm(cfg, kSteps, kDt, 4);
+  const Result rmm = run(mm, b, people, true);
+  EXPECT_GT(rm.beyond[0], 0.01);
+  EXPECT_NEAR(rm.beyond[0], mean, 1e-12);
+  EXPECT_GT(std::abs(rm.beyond[0] - rmm.beyond[0]), 1e-4) << "the mixture must not be the moment-matched Gaussian";
+}
+
 TEST(PeopleCollision, StepProbabilityIsTheDiscMassOfTheCombinedGaussian) {
   PeopleCollisionConfig cfg;
   cfg.intention = PeopleCollisionConfig::Intention::kFixedBeta;

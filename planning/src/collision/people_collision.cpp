@@ -81,16 +81,18 @@ PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int
   table_ = &DiscMassTable::instance();
   state_.resize(static_cast<std::size_t>(max_people_));
   radius_.assign(static_cast<std::size_t>(max_people_), 0.0);
-  beyond_.resize(static_cast<std::size_t>(std::ceil(cfg_.unexplored_max_s / kBeyondStep)) + 2);
+  beyond_n_ = static_cast<std::size_t>(std::ceil(cfg_.unexplored_max_s / kBeyondStep)) + 2;
+  beyond_.resize(beyond_n_ * static_cast<std::size_t>(comps_));
   step_moments_.resize(static_cast<std::size_t>(steps_) * static_cast<std::size_t>(comps_));
 }
 
-IntentionMoments PeopleCollisionModel::beyond_moments(double tau) const {
-  const double f = std::clamp(tau / kBeyondStep, 0.0, static_cast<double>(beyond_.size() - 1));
-  const auto i = std::min(static_cast<std::size_t>(f), beyond_.size() - 2);
+IntentionMoments PeopleCollisionModel::beyond_moments(double tau, int comp) const {
+  const double f = std::clamp(tau / kBeyondStep, 0.0, static_cast<double>(beyond_n_ - 1));
+  const auto i = std::min(static_cast<std::size_t>(f), beyond_n_ - 2);
   const double w = f - static_cast<double>(i);
-  const IntentionMoments& a = beyond_[i];
-  const IntentionMoments& c = beyond_[i + 1];
+  const auto nc = static_cast<std::size_t>(comps_), uc = static_cast<std::size_t>(comp);
+  const IntentionMoments& a = beyond_[i * nc + uc];
+  const IntentionMoments& c = beyond_[(i + 1) * nc + uc];
   return {a.m + w * (c.m - a.m), a.m2 + w * (c.m2 - a.m2), a.s + w * (c.s - a.s)};
 }
 
@@ -104,8 +106,12 @@ void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, doubl
   time_offset_ = std::isfinite(time_offset_s) ? std::max(time_offset_s, 0.0) : 0.0;
   n_people_ = 0;
   const double horizon = steps_ * dt_;
-  for (std::size_t n = 0; n < beyond_.size(); ++n) {
-    beyond_[n] = moments_at(time_offset_ + horizon + static_cast<double>(n) * kBeyondStep);
+  for (std::size_t n = 0; n < beyond_n_; ++n) {
+    const double t = time_offset_ + horizon + static_cast<double>(n) * kBeyondStep;
+    for (int c = 0; c < comps_; ++c) {
+      beyond_[n * static_cast<std::size_t>(comps_) + static_cast<std::size_t>(c)] =
+          comps_ == 1 ? moments_at(t) : intention_moments_fixed(t, betas_[static_cast<std::size_t>(c)]);
+    }
   }
   // The moments depend on the step's time only: once per step, not per person.
   for (int k = 0; k < steps_; ++k) {
@@ -428,10 +434,15 @@ double PeopleCollisionModel::beyond_probability(const TrajectoryBatch& b, int i,
     if (!(tau <= cfg_.unexplored_max_s)) continue;
     const double t = T + tau;
     const double rx = b.x[e] + std::max(v, 0.0) * tau * hx, ry = b.y[e] + std::max(v, 0.0) * tau * hy;
-    const Gaussian2 g = predict_position(state_[static_cast<std::size_t>(j)], beyond_moments(tau), cfg_.q);
-    const Eigen::Matrix2d S =
-        g.cov + robot_position_covariance(P0, rx - start.x, ry - start.y, std::abs(v) * t, cfg_.robot);
-    survive *= 1.0 - pair_probability(g.mean.x() - rx, g.mean.y() - ry, S(0, 0), 0.5 * (S(0, 1) + S(1, 0)), S(1, 1), R);
+    const Eigen::Matrix2d Sr = robot_position_covariance(P0, rx - start.x, ry - start.y, std::abs(v) * t, cfg_.robot);
+    // As within the horizon: a mixture's disc mass is its components' mean.
+    double p = 0.0;
+    for (int c = 0; c < comps_; ++c) {
+      const Gaussian2 g = predict_position(state_[static_cast<std::size_t>(j)], beyond_moments(tau, c), cfg_.q);
+      const Eigen::Matrix2d S = g.cov + Sr;
+      p += pair_probability(g.mean.x() - rx, g.mean.y() - ry, S(0, 0), 0.5 * (S(0, 1) + S(1, 0)), S(1, 1), R);
+    }
+    survive *= 1.0 - std::min(p / comps_, 1.0);
   }
   return 1.0 - survive;
 }

@@ -121,7 +121,8 @@ class PeopleCollisionModel {
   IntentionMoments moments_at(double t) const;
   /// Moments beyond the horizon, interpolated in a table filled by predict():
   /// the unexplored times need them per trajectory and person.
-  IntentionMoments beyond_moments(double tau) const;
+  /// Component comp's moments at τ past the horizon (interpolated in beyond_).
+  IntentionMoments beyond_moments(double tau, int comp) const;
   static constexpr double kBeyondStep = 0.05;  ///< s between table entries
   /// One chunk of the batch's trajectories: idx[0 .. n).
   void evaluate_chunk(const TrajectoryBatch& b, const int* idx, int n, const Pose2& start, const PoseCovariance& P0,
@@ -167,7 +168,8 @@ class PeopleCollisionModel {
   // Per person: the repaired state (for the unexplored times) and contact radius.
   std::vector<PersonState4> state_;
   std::vector<double> radius_;
-  std::vector<IntentionMoments> beyond_;  ///< at T + n·kBeyondStep, T the horizon
+  std::vector<IntentionMoments> beyond_;  ///< [n][component] at T + n·kBeyondStep, T the horizon
+  std::size_t beyond_n_ = 0;
   std::vector<IntentionMoments> step_moments_;  ///< at each step's time (× component with `mixture`)
   double time_offset_ = 0.0;
   int n_people_ = 0;
