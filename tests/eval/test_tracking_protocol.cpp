@@ -15,6 +15,7 @@
 #include "carenav/core/validation.hpp"
 #include "carenav/eval/tracking_cli.hpp"
 #include "carenav/eval/tracking_eval.hpp"
+#include "scratch_dir.hpp"
 
 namespace carenav::eval {
 namespace {
@@ -106,12 +107,10 @@ TEST(TrackingScorer, OspaByPeopleAndByRange) {
 /// A recording generated here: the robot drives and turns, the laser is mounted
 /// off-centre and rotated, one person walks in the odometry frame with two legs;
 /// a wall closes the scene. Annotations in the laser frame, as the format says.
-class GeneratedRecording : public ::testing::Test {
+class GeneratedRecording : public test_support::ScratchDirTest {
  protected:
+  GeneratedRecording() : ScratchDirTest("carenav_trk_generated") {}
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / "carenav_trk_generated";
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
     const int beams = 541, scans = 120;
     const double amin = -std::numbers::pi * 0.75, inc = 1.5 * std::numbers::pi / (beams - 1), dt = 0.1;
     const Pose2 mount{0.4, -0.2, 0.5};
@@ -164,8 +163,6 @@ class GeneratedRecording : public ::testing::Test {
       }
     }
   }
-  void TearDown() override { if (!std::getenv("CARENAV_KEEP_TEST_DATA")) std::filesystem::remove_all(dir_); }
-  std::filesystem::path dir_;
 };
 
 TEST_F(GeneratedRecording, TrackersFollowThePersonThroughTheFrames) {
@@ -245,10 +242,10 @@ TEST_F(GeneratedRecording, SameDataAndSettingsGiveByteIdenticalJson) {
   EXPECT_EQ(a.find("cpu_"), std::string::npos);  // timings live in tracking_run.json
 }
 
-class TrackingConfigFile : public ::testing::Test {
+class TrackingConfigFile : public test_support::ScratchDirTest {
  protected:
-  std::filesystem::path file_ = std::filesystem::temp_directory_path() / "carenav_trk_config.yaml";
-  void TearDown() override { std::filesystem::remove(file_); }
+  TrackingConfigFile() : ScratchDirTest("carenav_trk_config") {}
+  std::filesystem::path file_ = dir_ / "tracking.yaml";
   std::string error(const std::string& yaml) {
     std::ofstream(file_) << yaml;
     try {
