@@ -68,14 +68,14 @@ inline double gaussian_disc_series(double mx, double my, double a, double b, dou
 /// mass P(|d| < R), d ~ N((ρ, 0), σ² I) (1 − Marcum Q₁(ρ/σ, R/σ)), over t =
 /// (ρ − R)/σ ∈ [−8, 8] and s = σ/R ∈ [0, 1.1], bilinear on a grid fine enough
 /// for its error to stay ≤ 2.3e-5 (four loads a lookup: the planner's hottest
-/// line; a bicubic stencil on a 5× coarser grid had the same memory and took 3×
-/// as long); an anisotropic S = λ_min I + (λ_max − λ_min) u uᵀ is the isotropic
-/// mass averaged over the excess along u by 10-point Gauss–Hermite. Valid for
-/// kSMin·R ≤ σ_min < kDiscSeriesSigma·R and λ_max ≤ (1 + kMaxExcess) λ_min;
-/// elsewhere probability() returns −1 and the caller integrates. Error ≤ 1.5e-4
-/// over that regime (tests, against gaussian_disc_probability_reference; the
-/// worst, at the most anisotropic and narrowest corners, is the Gauss–Hermite
-/// rule's).
+/// line; the bicubic stencil it replaces, on a 4× coarser grid, took 3× as long
+/// per lookup); an anisotropic S = λ_min I + (λ_max − λ_min) u uᵀ is the isotropic
+/// mass averaged over the excess along u by Gauss–Hermite (2 to 10 points, by
+/// points_for). Valid for kSMin·R ≤ σ_min < kDiscSeriesSigma·R and λ_max ≤
+/// (1 + kMaxExcess) λ_min; elsewhere probability() returns −1 and the caller
+/// integrates. Error ≤ 1.5e-4 over that regime (tests, against
+/// gaussian_disc_probability_reference; the worst, at the most anisotropic and
+/// narrowest corners, is the Gauss–Hermite rule's).
 class DiscMassTable {
  public:
   static constexpr double kDt = 0.02, kTMax = 8.0, kT0 = -kTMax - 2 * kDt;
