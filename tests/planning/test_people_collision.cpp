@@ -136,10 +136,22 @@ TEST(PeopleCollision, CutTrajectoriesAreLowerBoundsAndResumeToTheFullValues) {
       }
       ASSERT_GE(m.last_cut(), 1) << "the head-on trajectory must be cut";
       EXPECT_TRUE(m.was_cut(0));
-      m.evaluate(b, {0.0, 0.0, 0.0}, P0, 0.3, true, r.step, r.beyond, {}, RiskCutoff{}, redo);
-      for (std::size_t a = 0; a < r.step.size(); ++a) EXPECT_EQ(r.step[a], all.step[a]) << "chunk " << chunk << " " << a;
-      for (std::size_t i = 0; i < r.beyond.size(); ++i) EXPECT_EQ(r.beyond[i], all.beyond[i]) << "chunk " << chunk;
-      EXPECT_FALSE(m.was_cut(0));
+      // Resumed from the cuts; and, after a new prediction has invalidated the
+      // chunk's arrays, restarted from step 0: the same values either way.
+      for (const bool repredict : {false, true}) {
+        if (repredict) {
+          m.predict(people, 0.0);
+          m.evaluate(b, {0.0, 0.0, 0.0}, P0, 0.3, true, r.step, r.beyond, {}, cutoff);
+          ASSERT_TRUE(m.was_cut(0));
+          m.predict(people, 0.0);
+        }
+        m.evaluate(b, {0.0, 0.0, 0.0}, P0, 0.3, true, r.step, r.beyond, {}, RiskCutoff{}, redo);
+        for (std::size_t a = 0; a < r.step.size(); ++a) {
+          EXPECT_EQ(r.step[a], all.step[a]) << "chunk " << chunk << " repredict " << repredict << " " << a;
+        }
+        for (std::size_t i = 0; i < r.beyond.size(); ++i) EXPECT_EQ(r.beyond[i], all.beyond[i]) << "chunk " << chunk;
+        EXPECT_FALSE(m.was_cut(0));
+      }
     }
   }
 }

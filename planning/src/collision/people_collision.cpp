@@ -469,11 +469,10 @@ void PeopleCollisionModel::evaluate(const TrajectoryBatch& b, const Pose2& start
   }
   const bool masked = !only.empty();
   const auto wanted = [&](int i) { return !masked || (static_cast<std::size_t>(i) < only.size() && only[static_cast<std::size_t>(i)]); };
-  int total = 0;
-  for (int i = 0; i < b.count; ++i) total += wanted(i) ? 1 : 0;
-  // One chunk left as the last call left it: `redo` goes on from the cuts.
+  // One chunk, left as the last call on this batch left it: `redo` goes on from
+  // the cuts. Otherwise it evaluates the trajectories it names from the start.
   const bool resume = !redo.empty() && resumable_ == &b && b.count <= chunk_;
-  if (redo.empty()) resumable_ = total > 0 && b.count <= chunk_ ? &b : nullptr;
+  if (redo.empty()) resumable_ = b.count <= chunk_ ? &b : nullptr;
   // Chunks of the wanted trajectories' indices (the others cost nothing: 0).
   int n = 0;
   for (int i = 0; i < b.count; ++i) {
