@@ -47,3 +47,9 @@ carenav_module(planning
     src/collision/static_collision.cpp
   PUBLIC_DEPS carenav::core ${CARENAV_PLANNING_ESTIMATION}
   PRIVATE_DEPS Boost::headers PkgConfig::ccd)
+
+# The disc-mass hot path takes square roots of values ≥ 0 by construction; without
+# errno to set, GCC inlines sqrtsd/sqrtpd instead of a checked call (no value
+# changes: IEEE square roots are exact-rounded either way).
+set_source_files_properties(src/collision/gaussian_disc.cpp src/collision/people_collision.cpp
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

@@ -104,9 +104,12 @@ TEST(CollisionProbabilityEarlyExit, SameDecisionsAndRisksAsTheFullEvaluation) {
   for (int n = 0; n < 120; ++n) {
     const Scene s = random_scene(rng, n);
     TrajectoryBatch proto(kTrajectories, kSteps, kDt);
+    // Odd scenes have no standing candidate: the slowest are distinct arcs, whose
+    // risks the slowest-only path must tell apart.
+    const double v0 = n % 2 == 1 ? 0.1 : 0.0;
     for (int a = 0; a < kV; ++a) {
       for (int w = 0; w < kW; ++w) {
-        proto.set_arc(a * kW + w, s.world.X_map_base, 0.2 * a, -1.2 + 0.3 * w);
+        proto.set_arc(a * kW + w, s.world.X_map_base, v0 + 0.2 * a, -1.2 + 0.3 * w);
       }
     }
     std::fill(proto.valid.begin(), proto.valid.end(), std::uint8_t{1});

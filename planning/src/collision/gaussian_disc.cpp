@@ -186,7 +186,7 @@ double gaussian_disc_probability_reference(const Eigen::Vector2d& mean, const Ei
   return disc_probability<PreciseRule>(mean, cov, radius);
 }
 
-DiscMassTable::DiscMassTable() : v_(static_cast<std::size_t>(kNt * kNs), 0.0f) {
+DiscMassTable::DiscMassTable() : v_(static_cast<std::size_t>(kNt * kNs), 0.0) {
   for (int j = 0; j < kNs; ++j) {
     const double s = j * kDs;  // σ / R
     for (int i = 0; i < kNt; ++i) {
@@ -199,7 +199,7 @@ DiscMassTable::DiscMassTable() : v_(static_cast<std::size_t>(kNt * kNs), 0.0f) {
         const double rho = std::abs(t * s + 1.0);
         p = disc_probability<PreciseRule, false>({rho, 0.0}, s * s * Eigen::Matrix2d::Identity(), 1.0);
       }
-      v_[static_cast<std::size_t>(j * kNt + i)] = static_cast<float>(p);
+      v_[static_cast<std::size_t>(j * kNt + i)] = p;
     }
   }
 }
@@ -234,10 +234,9 @@ inline double DiscMassTable::lookup(double t, const Column& c) const {
   const double ft = (t - kT0) * (1.0 / kDt);
   const int i = static_cast<int>(ft);
   const double a = ft - i;
-  const float* r0 = v_.data() + static_cast<std::ptrdiff_t>(c.j * kNt + i);
-  const float* r1 = r0 + kNt;
-  const double a0 = static_cast<double>(r0[0]), a1 = static_cast<double>(r0[1]);
-  const double b0 = static_cast<double>(r1[0]), b1 = static_cast<double>(r1[1]);
+  const double* r0 = v_.data() + static_cast<std::ptrdiff_t>(c.j * kNt + i);
+  const double* r1 = r0 + kNt;
+  const double a0 = r0[0], a1 = r0[1], b0 = r1[0], b1 = r1[1];
   const double p0 = a0 + a * (a1 - a0), p1 = b0 + a * (b1 - b0);
   return p0 + c.w * (p1 - p0);
 }
@@ -267,16 +266,19 @@ double DiscMassTable::probability(double mx, double my, double sxx, double sxy, 
 
 double DiscMassTable::probability(double mx, double my, double sxx, double sxy, double syy, double R,
                                   int points) const {
-  // hypot's overflow guard is not needed here (covariances of metres²) and costs.
-  const double hd = 0.5 * (sxx - syy);
-  const double mid = 0.5 * (sxx + syy), rad = std::sqrt(hd * hd + sxy * sxy);
-  const double l_min = mid - rad, l_max = mid + rad;
+  return probability(mx, my, sxx, sxy, syy, eigenvalues(sxx, sxy, syy), R, points);
+}
+
+double DiscMassTable::probability(double mx, double my, double sxx, double sxy, double syy, const Eigen2& e, double R,
+                                  int points) const {
+  const double l_min = e.min, l_max = e.max;
   if (!(l_min > 0.0) || !(R > 0.0)) return -1.0;
   const double sigma = std::sqrt(l_min);
   if (!(sigma >= kSMin * R && sigma < kDiscSeriesSigma * R)) return -1.0;
   const double excess = l_max - l_min;  // along the major axis u
   if (!(excess <= kMaxExcess * l_min)) return -1.0;
-  if (excess <= 1e-12 * l_min) return std::clamp(isotropic(std::sqrt(mx * mx + my * my), sigma, R), 0.0, 1.0);
+  const double rho2 = mx * mx + my * my;
+  if (excess <= 1e-12 * l_min) return std::clamp(isotropic(std::sqrt(rho2), sigma, R), 0.0, 1.0);
   if (points <= 0) points = points_for(excess / l_min);
   const std::size_t half = static_cast<std::size_t>(std::clamp(points / 2, 1, 5));
   // Major eigenvector from the better-conditioned row of S − λ_max I.
@@ -285,22 +287,22 @@ double DiscMassTable::probability(double mx, double my, double sxx, double sxy, 
     ux = l_max - syy;
     uy = sxy;
   }
-  const double n = std::sqrt(excess / (ux * ux + uy * uy));
-  ux *= n;
-  uy *= n;
   // d = x + e·u, x ~ N(μ, λ_min I), e ~ N(0, excess): the isotropic mass averaged
-  // over e; σ, hence the table column, is the same for every node.
+  // over e; σ, hence the table column, is the same for every node. With |u|² =
+  // excess, |μ ± z·u|² = ρ² + z²·excess ± 2z·μᵀu: no per-node vector.
+  const double mu = (mx * ux + my * uy) * std::sqrt(excess / (ux * ux + uy * uy));
   const Column c = column(sigma, R);
   const double inv = 1.0 / sigma;
-  // The nodes' t first, in one loop the compiler can vectorise (the square roots
-  // are most of the cost), then the table.
+  // The nodes' t first, in pairs (±z) the compiler can put in one vector (the
+  // square roots are most of the cost), then the table.
   const std::size_t first = kGhFirst[half - 1];
   std::array<double, 10> t;
   for (std::size_t k = 0; k < half; ++k) {
     const double z = kGhNode[first + k];
-    const double ax = mx + z * ux, ay = my + z * uy, bx = mx - z * ux, by = my - z * uy;
-    t[2 * k] = (std::sqrt(ax * ax + ay * ay) - R) * inv;
-    t[2 * k + 1] = (std::sqrt(bx * bx + by * by) - R) * inv;
+    const double base = rho2 + z * z * excess, cross = 2.0 * z * mu;
+    // ≥ 0 but for rounding where a node passes through the disc's centre.
+    t[2 * k] = (std::sqrt(std::max(base + cross, 0.0)) - R) * inv;
+    t[2 * k + 1] = (std::sqrt(std::max(base - cross, 0.0)) - R) * inv;
   }
   double p = 0.0;
   for (std::size_t k = 0; k < half; ++k) p += kGhWeight[first + k] * (lookup(t[2 * k], c) + lookup(t[2 * k + 1], c));

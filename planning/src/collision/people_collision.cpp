@@ -182,14 +182,14 @@ double PeopleCollisionModel::pair_probability(double dx, double dy, double sxx, 
     if (!(gap * gap <= z_negligible_ * z_negligible_ * su2)) return 0.0;
   }
   ++last_integrals_;
-  const double lmin = min_eigenvalue(sxx, sxy, syy);
+  const DiscMassTable::Eigen2 e = DiscMassTable::eigenvalues(sxx, sxy, syy);
   const double w = kDiscSeriesSigma * R;
-  if (lmin >= w * w) {
+  if (e.min >= w * w) {
     const double det = sxx * syy - sxy * sxy, inv = 1.0 / det;
     return gaussian_disc_series(dx, dy, syy * inv, -sxy * inv, sxx * inv, std::sqrt(inv), R);
   }
   // Intermediate σ/R, moderate anisotropy: the isotropic table plus Gauss–Hermite.
-  const double p = table_->probability(dx, dy, sxx, sxy, syy, R);
+  const double p = table_->probability(dx, dy, sxx, sxy, syy, e, R);
   if (p >= 0.0) {
     ++last_table_;
     return p;

@@ -78,6 +78,16 @@ inline double gaussian_disc_series(double mx, double my, double a, double b, dou
 /// narrowest corners, is the Gauss–Hermite rule's).
 class DiscMassTable {
  public:
+  /// Eigenvalues of a symmetric 2×2 covariance: computed once per pair by the
+  /// caller that also needs them (people_collision.cpp), then passed in.
+  struct Eigen2 {
+    double min = 0.0, max = 0.0;
+  };
+  static Eigen2 eigenvalues(double sxx, double sxy, double syy) {
+    // hypot's overflow guard is not needed here (covariances of metres²) and costs.
+    const double hd = 0.5 * (sxx - syy), mid = 0.5 * (sxx + syy), rad = std::sqrt(hd * hd + sxy * sxy);
+    return {mid - rad, mid + rad};
+  }
   static constexpr double kDt = 0.02, kTMax = 8.0, kT0 = -kTMax - 2 * kDt;
   static constexpr int kNt = static_cast<int>(2.0 * (-kT0) / kDt + 1.5);
   static constexpr double kDs = 0.004;
@@ -95,6 +105,10 @@ class DiscMassTable {
   /// The same with a fixed number of Gauss–Hermite points (2, 4, 6, 8 or 10; 0:
   /// points_for): how the orders' regimes were chosen, and their test.
   double probability(double mx, double my, double sxx, double sxy, double syy, double R, int points) const;
+  /// The same with the covariance's eigenvalues already known (`e` must be
+  /// eigenvalues(sxx, sxy, syy)).
+  double probability(double mx, double my, double sxx, double sxy, double syy, const Eigen2& e, double R,
+                     int points = 0) const;
   /// Gauss–Hermite points for excess = λ_max/λ_min − 1: the smallest rule whose
   /// error stays within the 10-point rule's worst (1.0e-4, at the largest excess)
   /// over the test grid (test_gaussian_disc).
@@ -114,7 +128,9 @@ class DiscMassTable {
   DiscMassTable();
   static Column column(double sigma, double R);
   double lookup(double t, const Column& c) const;
-  std::vector<float> v_;  ///< [s][t]; float: half the cache, 6e-8 rounding against the 2.3e-5 budget
+  /// [s][t], 1.8 MB. Doubles: floats halve it, but their conversions cost 6 % of
+  /// the open-hall cycle (bench_planning, side by side).
+  std::vector<double> v_;
 };
 
 }  // namespace carenav::planning
