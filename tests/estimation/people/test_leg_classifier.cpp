@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <system_error>
 
 #include <gtest/gtest.h>
 
@@ -32,10 +33,19 @@ std::vector<Eigen::Vector2d> arc(const Eigen::Vector2d& c, double r, double a0, 
   return p;
 }
 
+/// This process's scratch folder, removed when the test program exits.
+struct ScratchRoot {
+  fs::path dir = fs::temp_directory_path() / ("carenav-legclf-" + std::to_string(::getpid()));
+  ~ScratchRoot() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("carenav-legclf-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d / name;
+  static const ScratchRoot root;
+  fs::create_directories(root.dir);
+  return root.dir / name;
 }
 
 /// Trains and saves an OpenCV forest on (x, y); returns the file.
