@@ -7,7 +7,7 @@ carenav_test(test_navigation SOURCES test_navigation.cpp LIBS ${CARENAV_IT_LIBS}
 carenav_test(test_determinism SOURCES test_determinism.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)
 carenav_test(test_allocation SOURCES test_allocation.cpp LIBS ${CARENAV_IT_LIBS} carenav_test_alloc_hook LABELS integration)
 carenav_test(test_config_errors SOURCES test_config_errors.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)
-carenav_test(test_cli SOURCES test_cli.cpp LIBS ${CARENAV_IT_LIBS} LABELS integration)
+carenav_test(test_cli SOURCES test_cli.cpp LIBS ${CARENAV_IT_LIBS} nlohmann_json::nlohmann_json LABELS integration)
 target_compile_definitions(test_cli PRIVATE CARENAV_BIN="$<TARGET_FILE:carenav>")
 add_dependencies(test_cli carenav)
 carenav_test(test_realtime SOURCES test_realtime.cpp LIBS ${CARENAV_IT_LIBS} LABELS stress)

@@ -2,8 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cstdint>
 #include <cstdio>
+#include <fstream>
 #include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
 
 #include "carenav/rt/cli.hpp"
 #include "scenario_util.hpp"
@@ -125,6 +129,20 @@ TEST(CliProcess, ShortFastRunWritesSummaryAndPicture) {
   EXPECT_NE(r.output.find("carenav: timeout"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::exists(json));
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "summary.png"));
+  // The base configuration runs the laser people tracker: its leg detector's
+  // counts are in the summary, the classifier's among them.
+  std::ifstream is(json);
+  const auto j = nlohmann::json::parse(is, nullptr, false);
+  ASSERT_FALSE(j.is_discarded());
+  ASSERT_TRUE(j.contains("people_tracker")) << j.dump();
+  const auto& legs = j.at("people_tracker").at("legs");
+  EXPECT_GT(legs.at("detections").get<std::uint64_t>(), 0u) << legs.dump();
+  EXPECT_EQ(legs.at("detections").get<std::uint64_t>(),
+            legs.at("legs_apart").get<std::uint64_t>() + legs.at("one_leg_hidden").get<std::uint64_t>() +
+                legs.at("legs_together").get<std::uint64_t>() + legs.at("single_legs").get<std::uint64_t>() +
+                legs.at("classifier").at("legs").get<std::uint64_t>())
+      << legs.dump();
+  EXPECT_LE(legs.at("classifier").at("legs").get<std::uint64_t>(), legs.at("classifier").at("segments").get<std::uint64_t>());
 }
 
 }  // namespace
