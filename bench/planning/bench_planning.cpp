@@ -188,6 +188,8 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     state.counters["fallback"] = static_cast<double>(c->stats().fallbacks) / i;
     state.counters["cut"] = static_cast<double>(c->stats().cut) / i;
     state.counters["resumed"] = static_cast<double>(c->stats().resumed) / i;
+    // Cycles where every candidate was within the margin: only the slowest in full.
+    state.counters["slowest_only"] = static_cast<double>(c->stats().slowest_only) / i;
   }
   state.SetLabel(std::string(cfg.variant) + (state.range(0) == 3 ? " step/no-unexplored" : "") +
                  (state.range(0) == 4 ? " full evaluation" : "") +

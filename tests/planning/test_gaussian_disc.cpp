@@ -165,7 +165,7 @@ TEST(GaussianDisc, TableMatchesReferenceOverItsRegime) {
   double worst = 0.0;
   for (double radius : {0.3, 0.65, 1.0}) {
     for (double f_min : {1.001 * DiscMassTable::kSMin, 0.06, 0.08, 0.1, 0.17, 0.25, 0.35, 0.5, 0.7, 0.9, 1.0999}) {
-      for (double ratio2 : {1.0, 1.1, 1.5, 2.0, 2.5, 1.0 + 0.999 * DiscMassTable::kMaxExcess}) {
+      for (double ratio2 : {1.0, 1.1, 1.5, 2.0, 2.5, 3.5, 4.5, 1.0 + 0.999 * DiscMassTable::kMaxExcess}) {
         const double s_min = f_min * radius, s_max = s_min * std::sqrt(ratio2);
         for (double angle : {0.0, 0.37, 1.1}) {
           for (double dist : {0.0, 0.3, 0.7, 0.95, 1.0, 1.05, 1.3, 2.0}) {
@@ -188,7 +188,7 @@ TEST(GaussianDisc, TableMatchesReferenceOverItsRegime) {
       }
     }
   }
-  EXPECT_EQ(cases, 3 * 11 * 6 * 3 * 8 * 3 * 3);
+  EXPECT_EQ(cases, 3 * 11 * 8 * 3 * 8 * 3 * 3);
   std::printf("worst |P_table - P_reference| over %d cases: %.2e\n", cases, worst);
   // Outside: too narrow, too wide (the series' regime), too anisotropic, degenerate.
   const double R = 0.5;
@@ -197,6 +197,29 @@ TEST(GaussianDisc, TableMatchesReferenceOverItsRegime) {
   EXPECT_EQ(table.probability(0.3, 0.0, wide * wide, 0.0, wide * wide, R), -1.0);
   EXPECT_EQ(table.probability(0.3, 0.0, 0.01, 0.0, 0.01 * (1.0 + 1.01 * DiscMassTable::kMaxExcess), R), -1.0);
   EXPECT_EQ(table.probability(0.3, 0.0, 0.01, 0.0, 0.0, R), -1.0);
+}
+
+TEST(GaussianDisc, GaussHermiteRulesIntegrateTheNormalMomentsExactly) {
+  // An n-point rule is exact for polynomials of degree ≤ 2n − 1: E[Z^2k] = (2k − 1)!!.
+  const DiscMassTable& table = DiscMassTable::instance();
+  for (const int n : DiscMassTable::kRulePoints) {
+    const auto* g = table.rule(n);
+    ASSERT_NE(g, nullptr) << n;
+    ASSERT_EQ(g->half, n / 2);
+    double moment = 1.0;  // (2k − 1)!!
+    for (int k = 0; 2 * k <= 2 * n - 1; ++k) {
+      if (k > 0) moment *= 2 * k - 1;
+      double sum = 0.0;
+      for (int q = 0; q < g->half; ++q) sum += 2.0 * g->weight[static_cast<std::size_t>(q)] * std::pow(g->node[static_cast<std::size_t>(q)], 2 * k);
+      // Relative: z^38 amplifies the nodes' rounding 38-fold.
+      EXPECT_NEAR(sum / moment, 1.0, 1e-9) << n << " points, E[Z^" << 2 * k << "]";
+    }
+    for (int q = 0; q < g->half; ++q) EXPECT_GT(g->node[static_cast<std::size_t>(q)], 0.0);
+  }
+  EXPECT_EQ(table.rule(7), nullptr);
+  // The 2-point rule is ±1 with weights ½.
+  EXPECT_NEAR(table.rule(2)->node[0], 1.0, 1e-15);
+  EXPECT_NEAR(table.rule(2)->weight[0], 0.5, 1e-15);
 }
 
 TEST(GaussianDisc, EachGaussHermiteOrderHoldsOverTheAnisotropyItIsUsedFor) {
@@ -225,17 +248,21 @@ TEST(GaussianDisc, EachGaussHermiteOrderHoldsOverTheAnisotropyItIsUsedFor) {
     }
     return worst;
   };
+  const auto& rules = DiscMassTable::kRulePoints;
   for (std::size_t n = 0; n < DiscMassTable::kPointsBelow.size(); ++n) {
-    const int points = 2 * static_cast<int>(n + 1);
+    const int points = rules[n];
     const double limit = DiscMassTable::kPointsBelow[n];
     EXPECT_EQ(DiscMassTable::points_for(limit), points);
     EXPECT_GT(DiscMassTable::points_for(limit * 1.001), points);
     EXPECT_LE(worst_for(points, limit), 1.5e-4) << points << " points at excess " << limit;
     if (n > 0) {
-      EXPECT_GT(worst_for(points - 2, limit), 2e-5) << points - 2 << " points would do up to " << limit;
+      EXPECT_GT(worst_for(rules[n - 1], limit), 2e-5) << rules[n - 1] << " points would do up to " << limit;
     }
   }
-  EXPECT_EQ(DiscMassTable::points_for(DiscMassTable::kMaxExcess), 10);
+  EXPECT_EQ(DiscMassTable::points_for(DiscMassTable::kMaxExcess), rules.back());
+  EXPECT_LE(worst_for(rules.back(), 0.999 * DiscMassTable::kMaxExcess), 1.5e-4);
+  EXPECT_GT(worst_for(rules[rules.size() - 2], 0.999 * DiscMassTable::kMaxExcess), 2e-5);
+  EXPECT_EQ(DiscMassTable::instance().probability(0.3, 0.0, 0.01, 0.0, 0.02, 0.5, 7), -1.0) << "no 7-point rule";
 }
 
 TEST(GaussianDisc, TableMatchesMonteCarlo) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <Eigen/Eigenvalues>
+
 namespace carenav::planning {
 namespace {
 
@@ -187,6 +189,24 @@ double gaussian_disc_probability_reference(const Eigen::Vector2d& mean, const Ei
 }
 
 DiscMassTable::DiscMassTable() : v_(static_cast<std::size_t>(kNt * kNs), 0.0) {
+  // Gauss–Hermite rules for E[f(Z)], Z ~ N(0, 1) (Golub–Welsch: the eigenvalues of
+  // the probabilists' Hermite Jacobi matrix are the nodes, the squared first
+  // components of its eigenvectors the weights). Positive nodes only: f(±z) share
+  // a weight.
+  for (std::size_t r = 0; r < kRulePoints.size(); ++r) {
+    const int n = kRulePoints[r];
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n);
+    for (int k = 1; k < n; ++k) J(k - 1, k) = J(k, k - 1) = std::sqrt(static_cast<double>(k));
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(J);
+    GaussHermite& g = rules_[r];
+    g.half = n / 2;
+    for (int k = 0; k < g.half; ++k) {
+      const int e = n / 2 + k;  // eigenvalues ascend: the positive half
+      g.node[static_cast<std::size_t>(k)] = es.eigenvalues()(e);
+      const double v0 = es.eigenvectors()(0, e);
+      g.weight[static_cast<std::size_t>(k)] = v0 * v0;
+    }
+  }
   for (int j = 0; j < kNs; ++j) {
     const double s = j * kDs;  // σ / R
     for (int i = 0; i < kNt; ++i) {
@@ -209,24 +229,6 @@ const DiscMassTable& DiscMassTable::instance() {
   return table;
 }
 
-namespace {
-// Gauss–Hermite rules for E[f(Z)], Z ~ N(0, 1), of 2, 4, 6, 8 and 10 points:
-// positive nodes only (f(±z) share a weight), rule n at [kGhFirst[n/2 − 1], + n/2).
-constexpr std::array<double, 15> kGhNode{
-    1.0,                                                                                     // 2
-    0.7419637843027258, 2.3344142183389773,                                                  // 4
-    0.6167065901925941, 1.8891758777537107, 3.3242574335521189,                              // 6
-    0.5390798113513752, 1.6365190424351079, 2.8024858612875416, 4.1445471861258945,          // 8
-    0.4849357075154977, 1.4659890943911582, 2.4843258416389546, 3.5818234835519269, 4.8594628283323118};  // 10
-constexpr std::array<double, 15> kGhWeight{
-    0.5,
-    4.5412414523193156e-01, 4.5875854768068478e-02,
-    4.0882846955602936e-01, 8.8615746041914509e-02, 2.5557844020562487e-03,
-    3.7301225767907742e-01, 1.1723990766175905e-01, 9.6352201207882682e-03, 1.1261453837536766e-04,
-    3.4464233493201907e-01, 1.3548370298026766e-01, 1.9111580500770282e-02, 7.5807093431221756e-04,
-    4.3106526307183021e-06};
-constexpr std::array<std::size_t, 5> kGhFirst{0, 1, 3, 6, 10};
-}  // namespace
 
 inline double DiscMassTable::lookup(double t, const Column& c) const {
   if (t >= kTMax) return 0.0;
@@ -255,9 +257,16 @@ double DiscMassTable::isotropic(double rho, double sigma, double R) const {
 
 int DiscMassTable::points_for(double excess_ratio) {
   for (std::size_t n = 0; n < kPointsBelow.size(); ++n) {
-    if (excess_ratio <= kPointsBelow[n]) return 2 * static_cast<int>(n + 1);
+    if (excess_ratio <= kPointsBelow[n]) return kRulePoints[n];
   }
-  return 10;
+  return kRulePoints.back();
+}
+
+const DiscMassTable::GaussHermite* DiscMassTable::rule(int points) const {
+  for (std::size_t r = 0; r < kRulePoints.size(); ++r) {
+    if (kRulePoints[r] == points) return &rules_[r];
+  }
+  return nullptr;
 }
 
 double DiscMassTable::probability(double mx, double my, double sxx, double sxy, double syy, double R) const {
@@ -280,7 +289,9 @@ double DiscMassTable::probability(double mx, double my, double sxx, double sxy, 
   const double rho2 = mx * mx + my * my;
   if (excess <= 1e-12 * l_min) return std::clamp(isotropic(std::sqrt(rho2), sigma, R), 0.0, 1.0);
   if (points <= 0) points = points_for(excess / l_min);
-  const std::size_t half = static_cast<std::size_t>(std::clamp(points / 2, 1, 5));
+  const GaussHermite* gh = rule(points);
+  if (gh == nullptr) return -1.0;
+  const auto half = static_cast<std::size_t>(gh->half);
   // Major eigenvector from the better-conditioned row of S − λ_max I.
   double ux = sxy, uy = l_max - sxx;
   if (std::abs(l_max - syy) > std::abs(uy)) {
@@ -295,17 +306,16 @@ double DiscMassTable::probability(double mx, double my, double sxx, double sxy, 
   const double inv = 1.0 / sigma;
   // The nodes' t first, in pairs (±z) the compiler can put in one vector (the
   // square roots are most of the cost), then the table.
-  const std::size_t first = kGhFirst[half - 1];
-  std::array<double, 10> t;
+  std::array<double, 2 * kMaxHalf> t;
   for (std::size_t k = 0; k < half; ++k) {
-    const double z = kGhNode[first + k];
+    const double z = gh->node[k];
     const double base = rho2 + z * z * excess, cross = 2.0 * z * mu;
     // ≥ 0 but for rounding where a node passes through the disc's centre.
     t[2 * k] = (std::sqrt(std::max(base + cross, 0.0)) - R) * inv;
     t[2 * k + 1] = (std::sqrt(std::max(base - cross, 0.0)) - R) * inv;
   }
   double p = 0.0;
-  for (std::size_t k = 0; k < half; ++k) p += kGhWeight[first + k] * (lookup(t[2 * k], c) + lookup(t[2 * k + 1], c));
+  for (std::size_t k = 0; k < half; ++k) p += gh->weight[k] * (lookup(t[2 * k], c) + lookup(t[2 * k + 1], c));
   return std::clamp(p, 0.0, 1.0);
 }
 

@@ -70,7 +70,7 @@ inline double gaussian_disc_series(double mx, double my, double a, double b, dou
 /// for its error to stay ≤ 2.3e-5 (four loads a lookup: the planner's hottest
 /// line; the bicubic stencil it replaces, on a 4× coarser grid, took 3× as long
 /// per lookup); an anisotropic S = λ_min I + (λ_max − λ_min) u uᵀ is the isotropic
-/// mass averaged over the excess along u by Gauss–Hermite (2 to 10 points, by
+/// mass averaged over the excess along u by Gauss–Hermite (2 to 20 points, by
 /// points_for). Valid for kSMin·R ≤ σ_min < kDiscSeriesSigma·R and λ_max ≤
 /// (1 + kMaxExcess) λ_min; elsewhere probability() returns −1 and the caller
 /// integrates. Error ≤ 1.5e-4 over that regime (tests, against
@@ -93,7 +93,10 @@ class DiscMassTable {
   static constexpr double kDs = 0.004;
   static constexpr int kNs = static_cast<int>(kDiscSeriesSigma / kDs) + 3;
   static constexpr double kSMin = 0.05;  ///< narrower: the quadrature (cheap there, few panels)
-  static constexpr double kMaxExcess = 2.0;
+  static constexpr double kMaxExcess = 5.0;
+  /// The Gauss–Hermite rules (points), built at construction.
+  static constexpr std::array<int, 10> kRulePoints{2, 4, 6, 8, 10, 12, 14, 16, 18, 20};
+  static constexpr std::size_t kMaxHalf = 10;
 
   /// Built once per process on first use (~0.4 s): call it at construction,
   /// never first on the real-time path.
@@ -102,19 +105,28 @@ class DiscMassTable {
   /// P(|d| < R), d ~ N((mx, my), [sxx sxy; sxy syy]), or −1 outside the regime.
   /// The Gauss–Hermite order follows the anisotropy (points_for). Real-time safe.
   double probability(double mx, double my, double sxx, double sxy, double syy, double R) const;
-  /// The same with a fixed number of Gauss–Hermite points (2, 4, 6, 8 or 10; 0:
-  /// points_for): how the orders' regimes were chosen, and their test.
+  /// The same with a fixed number of Gauss–Hermite points (one of kRulePoints, else
+  /// −1; 0: points_for): how the orders' regimes were chosen, and their test.
   double probability(double mx, double my, double sxx, double sxy, double syy, double R, int points) const;
   /// The same with the covariance's eigenvalues already known (`e` must be
   /// eigenvalues(sxx, sxy, syy)).
   double probability(double mx, double my, double sxx, double sxy, double syy, const Eigen2& e, double R,
                      int points = 0) const;
   /// Gauss–Hermite points for excess = λ_max/λ_min − 1: the smallest rule whose
-  /// error stays within the 10-point rule's worst (1.0e-4, at the largest excess)
-  /// over the test grid (test_gaussian_disc).
+  /// error stays within 1.0e-4 over the test grid (test_gaussian_disc). The
+  /// regime reaches excess 5 because a person's β-marginalised prediction with the
+  /// fitted q is that elongated along the walking direction (beyond excess 2, the
+  /// former limit, the quadrature took most of the planner's cycle).
   static int points_for(double excess_ratio);
-  /// Largest excess ratio for 2, 4, 6 and 8 points (above: 10).
-  static constexpr std::array<double, 4> kPointsBelow{0.04, 0.35, 0.8, 1.3};
+  /// Largest excess ratio for each rule of kRulePoints but the last (above: 20).
+  static constexpr std::array<double, 9> kPointsBelow{0.04, 0.35, 0.8, 1.3, 2.0, 2.5, 3.2, 3.7, 4.4};
+  /// A Gauss–Hermite rule for E[f(Z)], Z ~ N(0, 1): E ≈ Σ_k weight[k]·(f(node[k]) + f(−node[k])).
+  struct GaussHermite {
+    std::array<double, kMaxHalf> node{}, weight{};  ///< positive nodes, each ±z's weight
+    int half = 0;
+  };
+  /// The rule of `points` points (one of kRulePoints), else nullptr.
+  const GaussHermite* rule(int points) const;
   /// The isotropic mass at distance rho, standard deviation sigma (kSMin·R ≤
   /// sigma < kDiscSeriesSigma·R).
   double isotropic(double rho, double sigma, double R) const;
@@ -127,6 +139,7 @@ class DiscMassTable {
   };
   DiscMassTable();
   static Column column(double sigma, double R);
+  std::array<GaussHermite, kRulePoints.size()> rules_{};
   double lookup(double t, const Column& c) const;
   /// [s][t], 1.8 MB. Doubles: floats halve it, but their conversions cost 6 % of
   /// the open-hall cycle (bench_planning, side by side).
