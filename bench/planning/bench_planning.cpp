@@ -125,7 +125,8 @@ double thread_cpu_us() {
 void BM_PlannerCyclePeople(benchmark::State& state) {
   // 3: pa under the step policy without unexplored times; 4: pa without the early
   // exit (every candidate in full, the reference the early exit must match).
-  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa"};
+  // 5: pa with the former q = 0.3 (the cost of the fitted q's narrower predictions).
+  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa", "pa"};
   const bool open = state.range(2) == 1;
   const auto map = open ? hall_map() : ward_map();
   PlannerConfig cfg;
@@ -135,6 +136,7 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     cfg.collision_probability.unexplored = false;
   }
   cfg.collision_probability.early_exit = state.range(0) != 4;
+  if (state.range(0) == 5) cfg.collision_probability.people.q = 0.3;
   Planner planner(map, cfg);
   if (!planner.set_goal({37.0, 10.0})) state.SkipWithError("goal refused");
   const Eigen::Vector2d base(10.0, 10.0);
@@ -192,11 +194,11 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     state.counters["slowest_only"] = static_cast<double>(c->stats().slowest_only) / i;
   }
   state.SetLabel(std::string(cfg.variant) + (state.range(0) == 3 ? " step/no-unexplored" : "") +
-                 (state.range(0) == 4 ? " full evaluation" : "") +
+                 (state.range(0) == 4 ? " full evaluation" : "") + (state.range(0) == 5 ? " q=0.3" : "") +
                  (open ? " open hall" : " corridor"));
 }
 BENCHMARK(BM_PlannerCyclePeople)
-    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 10, 30, 60, 100}, {0, 1}})
+    ->ArgsProduct({{0, 1, 2, 3, 4, 5}, {0, 10, 30, 60, 100}, {0, 1}})
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(0.5);
 

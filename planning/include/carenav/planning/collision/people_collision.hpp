@@ -36,10 +36,12 @@ struct PeopleCollisionConfig {
   Intention intention = Intention::kMarginal;  ///< β marginalised under the prior, or one fixed β
   double beta = 0.61;                ///< 1/s, the fixed β (thesis: 0.61 and 1.59)
   IntentionPriorConfig prior;        ///< the Gamma prior on β and its K samples
-  double q = 0.3;                    ///< m²/s³, people's acceleration noise density
+  /// m²/s³, people's acceleration noise density: the β-marginalised model's
+  /// maximum-likelihood value on the ETH/UCY files (`carenav-eval motion`, pooled).
+  double q = 0.12;
   /// β marginalised: keep the K components as a mixture (the disc mass is their
-  /// mean) instead of one moment-matched Gaussian per step. K× the disc masses;
-  /// the unexplored times keep the moment-matched Gaussian.
+  /// mean) instead of one moment-matched Gaussian per step. K× the disc masses,
+  /// at the unexplored times too.
   bool mixture = false;
   RobotUncertaintyConfig robot;
   /// Pairs whose disc mass is provably below this (strip bound) count as 0: the
