@@ -156,6 +156,30 @@ TEST(GaussianDisc, RealTimeRuleMatchesReferenceOverTheNarrowRegime) {
   std::printf("worst |P_fast - P_reference| over %d cases: %.2e\n", cases, worst);
 }
 
+TEST(GaussianDisc, IsotropicTableMatchesReference) {
+  // The table's own interpolation error, off its grid in both s and y, from the
+  // disc's centre to 8σ beyond the rim: the budget its header states (2.3e-5),
+  // before any Gauss–Hermite error.
+  const DiscMassTable& table = DiscMassTable::instance();
+  const double R = 0.65;
+  int cases = 0;
+  double worst = 0.0;
+  for (double s = 1.0003 * DiscMassTable::kSMin; s < kDiscSeriesSigma; s += 0.0137) {
+    const double sigma = s * R;
+    for (double t = -std::min(8.0, 1.0 / s); t <= 8.0; t += 0.0131) {
+      const double rho = std::max(R + t * sigma, 0.0);
+      const double p = table.isotropic(rho, sigma, R);
+      const double ref =
+          gaussian_disc_probability_reference({rho, 0.0}, sigma * sigma * Eigen::Matrix2d::Identity(), R);
+      EXPECT_NEAR(p, ref, 2.3e-5) << "s " << s << " t " << t;
+      worst = std::max(worst, std::abs(p - ref));
+      ++cases;
+    }
+  }
+  EXPECT_GT(cases, 50000);
+  std::printf("worst |P_isotropic - P_reference| over %d cases: %.2e\n", cases, worst);
+}
+
 TEST(GaussianDisc, TableMatchesReferenceOverItsRegime) {
   // DiscMassTable over its whole regime: σ_min from kSMin·R to the series'
   // switch, λ_max/λ_min from 1 to 1 + kMaxExcess, every angle, means from the
@@ -215,6 +239,16 @@ TEST(GaussianDisc, GaussHermiteRulesIntegrateTheNormalMomentsExactly) {
       EXPECT_NEAR(sum / moment, 1.0, 1e-9) << n << " points, E[Z^" << 2 * k << "]";
     }
     for (int q = 0; q < g->half; ++q) EXPECT_GT(g->node[static_cast<std::size_t>(q)], 0.0);
+    // The nodes the table leaves out: the outermost, lighter than kDroppedWeight together.
+    ASSERT_GE(g->used, 1);
+    ASSERT_LE(g->used, g->half);
+    double dropped = 0.0;
+    for (int q = g->used; q < g->half; ++q) dropped += g->weight[static_cast<std::size_t>(q)];
+    EXPECT_LE(dropped, DiscMassTable::kDroppedWeight) << n;
+    EXPECT_GT(g->weight[static_cast<std::size_t>(g->used - 1)], DiscMassTable::kDroppedWeight - dropped) << n;
+    if (n <= 10) {
+      EXPECT_EQ(g->used, g->half) << n;
+    }
   }
   EXPECT_EQ(table.rule(7), nullptr);
   // The 2-point rule is ±1 with weights ½.

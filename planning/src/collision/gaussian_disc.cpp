@@ -188,7 +188,14 @@ double gaussian_disc_probability_reference(const Eigen::Vector2d& mean, const Ei
   return disc_probability<PreciseRule>(mean, cov, radius);
 }
 
-DiscMassTable::DiscMassTable() : v_(static_cast<std::size_t>(kNt * kNs), 0.0) {
+DiscMassTable::DiscMassTable() {
+  // Row j reaches y_max(s_j) plus the interpolation stencil; rows grow with s,
+  // so row j + 1 holds every index row j does.
+  for (int j = 0; j < kNs; ++j) {
+    const auto n = static_cast<std::size_t>((y_max(j * kDs) - kY0) / kDy) + 3;
+    start_[static_cast<std::size_t>(j) + 1] = start_[static_cast<std::size_t>(j)] + n;
+  }
+  std::vector<double> v(start_[kNs], 0.0);
   // Gauss–Hermite rules for E[f(Z)], Z ~ N(0, 1) (Golub–Welsch: the eigenvalues of
   // the probabilists' Hermite Jacobi matrix are the nodes, the squared first
   // components of its eigenvectors the weights). Positive nodes only: f(±z) share
@@ -206,20 +213,63 @@ DiscMassTable::DiscMassTable() : v_(static_cast<std::size_t>(kNt * kNs), 0.0) {
       const double v0 = es.eigenvectors()(0, e);
       g.weight[static_cast<std::size_t>(k)] = v0 * v0;
     }
+    // The outermost nodes of the larger rules weigh ~1e-7 and less: left out,
+    // they cost at most 2·Σw of the mass (one-sided, never more), and a node.
+    g.used = g.half;
+    double dropped = 0.0;
+    while (g.used > 1 && dropped + g.weight[static_cast<std::size_t>(g.used - 1)] <= kDroppedWeight) {
+      dropped += g.weight[static_cast<std::size_t>(--g.used)];
+    }
   }
   for (int j = 0; j < kNs; ++j) {
     const double s = j * kDs;  // σ / R
-    for (int i = 0; i < kNt; ++i) {
-      const double t = kT0 + i * kDt;  // (ρ − R) / σ
-      double p;
+    double* row = v.data() + start_[static_cast<std::size_t>(j)];
+    const auto n = static_cast<int>(start_[static_cast<std::size_t>(j) + 1] - start_[static_cast<std::size_t>(j)]);
+    int first = 0;  // the first node with ρ² ≥ 0
+    for (int i = 0; i < n; ++i) {
+      const double y = kY0 + i * kDy;  // (ρ² − R²) / (2Rσ), R = 1
       if (j == 0) {
-        p = PreciseRule::cdf(-t);  // σ ≪ R: the disc's rim is a straight line
-      } else {
-        // P is even in ρ: nodes at ρ < 0 (stencil margins) mirror.
-        const double rho = std::abs(t * s + 1.0);
-        p = disc_probability<PreciseRule, false>({rho, 0.0}, s * s * Eigen::Matrix2d::Identity(), 1.0);
+        row[i] = PreciseRule::cdf(-y);  // σ ≪ R: the disc's rim is a straight line, y = t
+        continue;
       }
-      v_[static_cast<std::size_t>(j * kNt + i)] = p;
+      const double rho2 = 1.0 + 2.0 * s * y;
+      if (rho2 < 0.0) {
+        first = i + 1;
+        continue;
+      }
+      row[i] = disc_probability<PreciseRule, false>({std::sqrt(rho2), 0.0}, s * s * Eigen::Matrix2d::Identity(), 1.0);
+    }
+    // No ρ has y below −1/(2s), but the cell across it interpolates, and so
+    // does this row for the narrower row below it, whose y reaches down to
+    // −1/(2s_{j−1}): the mass is analytic in ρ², so a cubic through the first
+    // four nodes continues it there; deeper cells, out of every query's reach,
+    // repeat the last.
+    if (first > 0 && j > 0) {
+      const double reach = (j > 1 ? 0.5 / ((j - 1) * kDs) : -kYMin) - 0.5 / s;
+      const int depth = std::min(first, static_cast<int>(reach / kDy) + 3);
+      const double* f = row + first;
+      for (int i = first - 1; i >= 0; --i) {
+        if (first - i > depth) {
+          row[i] = row[i + 1];
+          continue;
+        }
+        const double u = i - first;  // Lagrange weights on the nodes u = 0, 1, 2, 3
+        row[i] = -(u - 1) * (u - 2) * (u - 3) / 6.0 * f[0] + u * (u - 2) * (u - 3) / 2.0 * f[1] -
+                 u * (u - 1) * (u - 3) / 2.0 * f[2] + u * (u - 1) * (u - 2) / 6.0 * f[3];
+      }
+    }
+  }
+  // Each cell holds what its bilinear interpolation reads, in one cache line.
+  cells_.assign(4 * start_[kNs], 0.0);
+  for (std::size_t j = 0; j + 1 < static_cast<std::size_t>(kNs); ++j) {
+    const double* r0 = v.data() + start_[j];
+    const double* r1 = v.data() + start_[j + 1];
+    for (std::size_t i = 0; i + 1 < start_[j + 1] - start_[j]; ++i) {
+      double* c = cells_.data() + 4 * (start_[j] + i);
+      c[0] = r0[i];
+      c[1] = r0[i + 1] - r0[i];
+      c[2] = r1[i];
+      c[3] = r1[i + 1] - r1[i];
     }
   }
 }
@@ -230,29 +280,33 @@ const DiscMassTable& DiscMassTable::instance() {
 }
 
 
-inline double DiscMassTable::lookup(double t, const Column& c) const {
-  if (t >= kTMax) return 0.0;
-  if (t <= -kTMax) return 1.0;
-  const double ft = (t - kT0) * (1.0 / kDt);
-  const int i = static_cast<int>(ft);
-  const double a = ft - i;
-  const double* r0 = v_.data() + static_cast<std::ptrdiff_t>(c.j * kNt + i);
-  const double* r1 = r0 + kNt;
-  const double a0 = r0[0], a1 = r0[1], b0 = r1[0], b1 = r1[1];
-  const double p0 = a0 + a * (a1 - a0), p1 = b0 + a * (b1 - b0);
-  return p0 + c.w * (p1 - p0);
+inline void DiscMassTable::lookup(double fy, const Column& c, double weight, double& s0, double& s1) const {
+  // Clamped, not branched: beyond either end the rows hold 1 or 0 to 1e-15.
+  // The comparisons send NaN to the first.
+  fy = fy > kFyMin ? fy : kFyMin;
+  fy = fy < c.fy_hi ? fy : c.fy_hi;
+  const int i = static_cast<int>(fy);
+  const double a = fy - i;
+  const double* q = c.cells + 4 * i;
+  s0 += weight * (q[0] + a * q[1]);
+  s1 += weight * (q[2] + a * q[3]);
 }
 
-DiscMassTable::Column DiscMassTable::column(double sigma, double R) {
+DiscMassTable::Column DiscMassTable::column(double sigma, double R) const {
   Column c;
   const double fs = sigma / R * (1.0 / kDs);
-  c.j = static_cast<int>(fs);
-  c.w = fs - c.j;
+  const int j = static_cast<int>(fs);
+  c.w = fs - j;
+  c.cells = cells_.data() + 4 * start_[static_cast<std::size_t>(j)];
+  c.fy_hi = (y_max(j * kDs) - kY0) * (1.0 / kDy);
   return c;
 }
 
 double DiscMassTable::isotropic(double rho, double sigma, double R) const {
-  return lookup((rho - R) / sigma, column(sigma, R));
+  const Column c = column(sigma, R);
+  double s0 = 0.0, s1 = 0.0;
+  lookup(((rho * rho - R * R) / (2.0 * R * sigma) - kY0) * (1.0 / kDy), c, 1.0, s0, s1);
+  return s0 + c.w * (s1 - s0);
 }
 
 int DiscMassTable::points_for(double excess_ratio) {
@@ -291,7 +345,7 @@ double DiscMassTable::probability(double mx, double my, double sxx, double sxy, 
   if (points <= 0) points = points_for(excess / l_min);
   const GaussHermite* gh = rule(points);
   if (gh == nullptr) return -1.0;
-  const auto half = static_cast<std::size_t>(gh->half);
+  const auto half = static_cast<std::size_t>(gh->used);
   // Major eigenvector from the better-conditioned row of S − λ_max I.
   double ux = sxy, uy = l_max - sxx;
   if (std::abs(l_max - syy) > std::abs(uy)) {
@@ -303,20 +357,24 @@ double DiscMassTable::probability(double mx, double my, double sxx, double sxy, 
   // excess, |μ ± z·u|² = ρ² + z²·excess ± 2z·μᵀu: no per-node vector.
   const double mu = (mx * ux + my * uy) * std::sqrt(excess / (ux * ux + uy * uy));
   const Column c = column(sigma, R);
-  const double inv = 1.0 / sigma;
-  // The nodes' t first, in pairs (±z) the compiler can put in one vector (the
-  // square roots are most of the cost), then the table.
-  std::array<double, 2 * kMaxHalf> t;
+  // The nodes' grid positions (y − kY0)/kDy first, in pairs (±z) the compiler
+  // can put in one vector, then the table. (A node through the disc's centre
+  // may round below −1/(2s): the row's continuation covers it.)
+  const double inv = 1.0 / (2.0 * R * sigma * kDy), base0 = rho2 - R * R, off = -kY0 * (1.0 / kDy);
+  std::array<double, 2 * kMaxHalf> fy;
   for (std::size_t k = 0; k < half; ++k) {
     const double z = gh->node[k];
-    const double base = rho2 + z * z * excess, cross = 2.0 * z * mu;
-    // ≥ 0 but for rounding where a node passes through the disc's centre.
-    t[2 * k] = (std::sqrt(std::max(base + cross, 0.0)) - R) * inv;
-    t[2 * k + 1] = (std::sqrt(std::max(base - cross, 0.0)) - R) * inv;
+    const double base = base0 + z * z * excess, cross = 2.0 * z * mu;
+    fy[2 * k] = (base + cross) * inv + off;
+    fy[2 * k + 1] = (base - cross) * inv + off;
   }
-  double p = 0.0;
-  for (std::size_t k = 0; k < half; ++k) p += gh->weight[k] * (lookup(t[2 * k], c) + lookup(t[2 * k + 1], c));
-  return std::clamp(p, 0.0, 1.0);
+  // Each row's sum apart; the interpolation along s once, at the end.
+  double s0 = 0.0, s1 = 0.0;
+  for (std::size_t k = 0; k < half; ++k) {
+    lookup(fy[2 * k], c, gh->weight[k], s0, s1);
+    lookup(fy[2 * k + 1], c, gh->weight[k], s0, s1);
+  }
+  return std::clamp(s0 + c.w * (s1 - s0), 0.0, 1.0);
 }
 
 }  // namespace carenav::planning

@@ -65,11 +65,13 @@ inline double gaussian_disc_series(double mx, double my, double a, double b, dou
 }
 
 /// The intermediate regime without quadrature. A table of the isotropic disc
-/// mass P(|d| < R), d ~ N((ρ, 0), σ² I) (1 − Marcum Q₁(ρ/σ, R/σ)), over t =
-/// (ρ − R)/σ ∈ [−8, 8] and s = σ/R ∈ [0, 1.1], bilinear on a grid fine enough
-/// for its error to stay ≤ 2.3e-5 (four loads a lookup: the planner's hottest
-/// line; the bicubic stencil it replaces, on a 4× coarser grid, took 3× as long
-/// per lookup); an anisotropic S = λ_min I + (λ_max − λ_min) u uᵀ is the isotropic
+/// mass P(|d| < R), d ~ N((ρ, 0), σ² I) (1 − Marcum Q₁(ρ/σ, R/σ)), over y =
+/// (ρ² − R²)/(2Rσ) and s = σ/R ∈ [0, 1.1], bilinear on a grid fine enough for
+/// its error to stay ≤ 2.3e-5 (four loads a lookup: the planner's hottest line;
+/// the bicubic stencil it replaces, on a 4× coarser grid, took 3× as long per
+/// lookup). y ≈ (ρ − R)/σ at the rim, where the mass changes fastest, and is
+/// stretched beyond it; a node's y needs no square root, which was a quarter
+/// of a pair's cost when the table was over (ρ − R)/σ. An anisotropic S = λ_min I + (λ_max − λ_min) u uᵀ is the isotropic
 /// mass averaged over the excess along u by Gauss–Hermite (2 to 20 points, by
 /// points_for). Valid for kSMin·R ≤ σ_min < kDiscSeriesSigma·R and λ_max ≤
 /// (1 + kMaxExcess) λ_min; elsewhere probability() returns −1 and the caller
@@ -88,10 +90,13 @@ class DiscMassTable {
     const double hd = 0.5 * (sxx - syy), mid = 0.5 * (sxx + syy), rad = std::sqrt(hd * hd + sxy * sxy);
     return {mid - rad, mid + rad};
   }
-  static constexpr double kDt = 0.02, kTMax = 8.0, kT0 = -kTMax - 2 * kDt;
-  static constexpr int kNt = static_cast<int>(2.0 * (-kT0) / kDt + 1.5);
   static constexpr double kDs = 0.004;
   static constexpr int kNs = static_cast<int>(kDiscSeriesSigma / kDs) + 3;
+  /// The rows' y: from kYMin (8σ inside the rim: mass 1 to 1e-15; ρ = 0 lies
+  /// above it once s > 1/16) to 8σ outside, y = 8 + 32s, so each row is as long
+  /// as its own s needs (packed: 3.8 MB).
+  static constexpr double kDy = 0.018, kYMin = -8.0, kY0 = kYMin - 2 * kDy;
+  static double y_max(double s) { return 8.0 + 32.0 * s; }
   static constexpr double kSMin = 0.05;  ///< narrower: the quadrature (cheap there, few panels)
   static constexpr double kMaxExcess = 5.0;
   /// The Gauss–Hermite rules (points), built at construction.
@@ -124,7 +129,11 @@ class DiscMassTable {
   struct GaussHermite {
     std::array<double, kMaxHalf> node{}, weight{};  ///< positive nodes, each ±z's weight
     int half = 0;
+    /// The nodes probability() evaluates: the outermost, whose weights sum to
+    /// ≤ kDroppedWeight, are left out (12 and 14 points: one node each).
+    int used = 0;
   };
+  static constexpr double kDroppedWeight = 5e-7;
   /// The rule of `points` points (one of kRulePoints), else nullptr.
   const GaussHermite* rule(int points) const;
   /// The isotropic mass at distance rho, standard deviation sigma (kSMin·R ≤
@@ -132,18 +141,26 @@ class DiscMassTable {
   double isotropic(double rho, double sigma, double R) const;
 
  private:
-  /// The two rows along s = σ/R: the first and the weight of the second.
+  /// The cells of the two rows along s = σ/R, the weight of the second, and
+  /// the largest y both hold.
   struct Column {
-    int j = 0;
-    double w = 0.0;
+    const double* cells = nullptr;
+    double w = 0.0, fy_hi = 0.0;  ///< fy_hi: as a grid position (y − kY0)/kDy
   };
+  static constexpr double kFyMin = (kYMin - kY0) / kDy;
   DiscMassTable();
-  static Column column(double sigma, double R);
+  Column column(double sigma, double R) const;
   std::array<GaussHermite, kRulePoints.size()> rules_{};
-  double lookup(double t, const Column& c) const;
-  /// [s][t], 1.8 MB. Doubles: floats halve it, but their conversions cost 6 % of
-  /// the open-hall cycle (bench_planning, side by side).
-  std::vector<double> v_;
+  /// Adds weight × the rows' masses at grid position fy to s0 and s1.
+  void lookup(double fy, const Column& c, double weight, double& s0, double& s1) const;
+  /// With F_j(i) the mass of row j (s = j·kDs) at y = kY0 + i·kDy, cell (j, i)
+  /// is cells_[4 (start_[j] + i) ...] = F_j(i), F_j(i+1) − F_j(i), F_{j+1}(i),
+  /// F_{j+1}(i+1) − F_{j+1}(i): one lookup's four loads from one place, two
+  /// subtractions fewer (13 % of a pair's cost against two separate rows,
+  /// 4× the memory: 17 MB). Doubles: floats halve it, but their conversions
+  /// cost 6 % of the open-hall cycle (bench_planning, side by side).
+  std::vector<double> cells_;
+  std::array<std::size_t, kNs + 1> start_{};
 };
 
 }  // namespace carenav::planning
