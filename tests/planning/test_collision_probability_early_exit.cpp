@@ -101,6 +101,7 @@ TEST(CollisionProbabilityEarlyExit, SameDecisionsAndRisksAsTheFullEvaluation) {
   const NavigationFunction nf(map, NavigationFunctionConfig{});
   Rng rng(20261221);
   std::uint64_t cut = 0, settled = 0, resumed = 0, slowest_only = 0, fallbacks = 0, partly_rejected = 0;
+  std::uint64_t cut_within = 0, resumed_within = 0;
   for (int n = 0; n < 120; ++n) {
     const Scene s = random_scene(rng, n);
     TrajectoryBatch proto(kTrajectories, kSteps, kDt);
@@ -137,6 +138,8 @@ TEST(CollisionProbabilityEarlyExit, SameDecisionsAndRisksAsTheFullEvaluation) {
       }
     }
     cut += early.stats.cut;
+    cut_within += early.stats.cut_within;
+    resumed_within += early.stats.resumed_within;
     settled += early.stats.settled;
     resumed += early.stats.resumed;
     slowest_only += early.stats.slowest_only;
@@ -148,6 +151,10 @@ TEST(CollisionProbabilityEarlyExit, SameDecisionsAndRisksAsTheFullEvaluation) {
   // candidates (with every candidate within the margin, and not), and scenes
   // where only some candidates are rejected.
   EXPECT_GT(cut, 100u);
+  // Cut within a step (at the person that takes the risk past the bound), and
+  // resumed from there: the rest of that step's people.
+  EXPECT_GT(cut_within, 50u);
+  EXPECT_GT(resumed_within, 5u);
   EXPECT_GT(settled, 5u);
   EXPECT_GT(resumed, settled);
   EXPECT_GT(slowest_only, 3u);
@@ -157,6 +164,8 @@ TEST(CollisionProbabilityEarlyExit, SameDecisionsAndRisksAsTheFullEvaluation) {
   RecordProperty("cut", static_cast<int>(cut));
   RecordProperty("settled", static_cast<int>(settled));
   RecordProperty("slowest_only", static_cast<int>(slowest_only));
+  RecordProperty("cut_within", static_cast<int>(cut_within));
+  RecordProperty("resumed_within", static_cast<int>(resumed_within));
 }
 
 }  // namespace

@@ -71,6 +71,10 @@ PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int
   partial_.assign(static_cast<std::size_t>(chunk_), 0.0);
   cut_.assign(static_cast<std::size_t>(chunk_), 0);
   cut_step_.assign(static_cast<std::size_t>(chunk_), 0);
+  cut_person_.assign(static_cast<std::size_t>(chunk_), -1);
+  from_person_.assign(static_cast<std::size_t>(chunk_), 0);
+  late_.assign(static_cast<std::size_t>(chunk_), 0);
+  crossed_.assign(static_cast<std::size_t>(chunk_), 0);
   first_.assign(static_cast<std::size_t>(chunk_), 0);
   pending_.assign(static_cast<std::size_t>(chunk_), 0);
   acc_.assign(static_cast<std::size_t>(chunk_), 0.0);
@@ -220,22 +224,32 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
   const bool record = static_cast<std::size_t>(b.count) <= cut_.size();  // else was_cut() cannot tell
   const bool cutting = cutoff.above < kInf && record;
   // resume: the chunk's arrays are still those of the last call; each wanted
-  // trajectory goes on from the step after its cut (from 0 if it was not cut),
-  // entering the active list at that step.
+  // trajectory goes on from where it was cut (from 0 if it was not), entering
+  // the active list at that step: the step after, or, cut within a step, that
+  // step at the next person, its survival so far kept. Either way each step's
+  // product runs over the people in the same order as without the cut.
   int* first = first_.data();
+  int* from = from_person_.data();
   int* waiting = pending_.data();
   int n_waiting = 0;
   if (resume) {
     for (int a = 0; a < na; ++a) {
       const int i = act[a];
       const auto t = static_cast<std::size_t>(idx[i]);
-      first[i] = cut_[t] ? cut_step_[t] + 1 : 0;
-      for (int k = first[i]; k < steps; ++k) surv_[static_cast<std::size_t>(k) * un + static_cast<std::size_t>(i)] = 1.0;
+      const bool within = cut_[t] && cut_person_[t] >= 0;
+      first[i] = cut_[t] ? cut_step_[t] + (within ? 0 : 1) : 0;
+      from[i] = within ? cut_person_[t] + 1 : 0;
+      if (within) ++last_resumed_within_;
+      for (int k = first[i] + (within ? 1 : 0); k < steps; ++k) {
+        surv_[static_cast<std::size_t>(k) * un + static_cast<std::size_t>(i)] = 1.0;
+      }
       if (first[i] == 0) partial_[static_cast<std::size_t>(i)] = cutoff.step_policy ? 0.0 : 1.0;
       cut_[t] = 0;
       waiting[n_waiting++] = i;
     }
     na = 0;
+  } else {
+    for (int a = 0; a < na; ++a) from[act[a]] = 0;
   }
   // Step-major copies of the poses and the robot's covariance along each trajectory.
   for (int k = 0; k < steps && !resume; ++k) {
@@ -275,16 +289,24 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
   const double cut_above = cutoff.above + 1e-9;
   double discount = 1.0;  // γ^k
   const double z = z_negligible_;
+  int* late = late_.data();  // entering this step at a later person
+  std::uint8_t* crossed = crossed_.data();
   for (int k = 0; k < steps && na + n_waiting > 0; ++k, discount *= cutoff.discount) {
+    int n_late = 0;
     for (int q = 0; q < n_waiting;) {
       if (first[waiting[q]] == k) {
-        act[na++] = waiting[q];
+        const int i = waiting[q];
+        if (from[i] > 0) {
+          late[n_late++] = i;
+        } else {
+          act[na++] = i;
+        }
         waiting[q] = waiting[--n_waiting];
       } else {
         ++q;
       }
     }
-    if (na == 0) continue;
+    if (na + n_late == 0) continue;
     const double* box = box_.data() + 5 * static_cast<std::size_t>(k);
     const std::size_t o = static_cast<std::size_t>(k) * un;
     const double* px = px_.data() + o;
@@ -325,24 +347,68 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
       }
       return true;
     };
+    // Past the bound within the step: the risk with the people so far already
+    // bounds the final one, so the rest of the step is not worth evaluating.
+    const double* part = partial_.data();
+    const auto past_bound = [&](int i) {
+      return cutoff.step_policy ? part[i] + discount * (1.0 - surv[i]) > cut_above
+                                : 1.0 - part[i] * surv[i] > cut_above;
+    };
+    bool any_crossed = false;
     for (int j = 0; j < n_people_; ++j) {
+      for (int q = 0; q < n_late;) {
+        if (from[late[q]] == j) {
+          act[na++] = late[q];
+          late[q] = late[--n_late];
+        } else {
+          ++q;
+        }
+      }
+      if (na == 0) continue;
       const double R = robot_radius + radius_[static_cast<std::size_t>(j)];
       if (comps_ == 1) {
-        component(at(j, k), R, [surv](int i, double p) { surv[i] *= 1.0 - p; });
-        continue;
+        component(at(j, k), R, [&](int i, double p) {
+          surv[i] *= 1.0 - p;
+          if (cutting && past_bound(i)) crossed[i] = any_crossed = true;
+        });
+      } else {
+        // Mixture: the person's disc mass is the components' mean, then one factor.
+        const double wc = 1.0 / comps_;
+        double* acc = acc_.data();
+        for (int a = 0; a < na; ++a) acc[act[a]] = 0.0;
+        bool touched = false;
+        for (int c = 0; c < comps_; ++c) {
+          touched = component(at(j, k, c), R, [acc, wc](int i, double p) { acc[i] += wc * p; }) || touched;
+        }
+        if (touched) {
+          for (int a = 0; a < na; ++a) {
+            const int i = act[a];
+            surv[i] *= 1.0 - std::min(acc[i], 1.0);
+            if (cutting && past_bound(i)) crossed[i] = any_crossed = true;
+          }
+        }
       }
-      // Mixture: the person's disc mass is the components' mean, then one factor.
-      const double wc = 1.0 / comps_;
-      double* acc = acc_.data();
-      for (int a = 0; a < na; ++a) acc[act[a]] = 0.0;
-      bool touched = false;
-      for (int c = 0; c < comps_; ++c) {
-        touched = component(at(j, k, c), R, [acc, wc](int i, double p) { acc[i] += wc * p; }) || touched;
+      if (!any_crossed) continue;
+      any_crossed = false;
+      int kept = 0;
+      for (int a = 0; a < na; ++a) {
+        const int i = act[a];
+        if (!crossed[i]) {
+          act[kept++] = i;
+          continue;
+        }
+        crossed[i] = 0;
+        ++last_cut_;
+        ++last_cut_within_;
+        const auto t = static_cast<std::size_t>(idx[i]);
+        cut_[t] = 1;
+        cut_step_[t] = k;
+        cut_person_[t] = j;
       }
-      if (touched) {
-        for (int a = 0; a < na; ++a) surv[act[a]] *= 1.0 - std::min(acc[act[a]], 1.0);
-      }
+      na = kept;
     }
+    // Entered after the last person (cut by it): their step is complete.
+    for (int q = 0; q < n_late; ++q) act[na++] = late[q];
     if (cutting) {
       // The policy's risk so far is a lower bound of the final one: past the
       // bound, the trajectory is rejected whatever follows.
@@ -362,6 +428,7 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
           ++last_cut_;
           cut_[static_cast<std::size_t>(idx[i])] = 1;
           cut_step_[static_cast<std::size_t>(idx[i])] = k;
+          cut_person_[static_cast<std::size_t>(idx[i])] = -1;
         } else {
           act[kept++] = i;
         }
@@ -378,6 +445,7 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
       ++last_cut_;
       cut_[static_cast<std::size_t>(idx[i])] = 1;
       cut_step_[static_cast<std::size_t>(idx[i])] = steps - 1;
+      cut_person_[static_cast<std::size_t>(idx[i])] = -1;
     } else {
       act[na++] = i;
     }
@@ -456,6 +524,8 @@ void PeopleCollisionModel::evaluate(const TrajectoryBatch& b, const Pose2& start
     last_quadratures_ = 0;
     last_table_ = 0;
     last_cut_ = 0;
+    last_cut_within_ = 0;
+    last_resumed_within_ = 0;
   }
   PoseCovariance P0 = P0_in;
   if (!P0.allFinite()) P0 = PoseCovariance::Identity();  // no fix quality known: 1 m, 1 rad

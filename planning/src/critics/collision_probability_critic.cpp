@@ -239,6 +239,8 @@ int CollisionProbabilityCritic::reject(const TrajectoryBatch& b, const CriticCon
     count();
   }
   stats_.cut += static_cast<std::uint64_t>(people_.last_cut());
+  stats_.cut_within += static_cast<std::uint64_t>(people_.last_cut_within());
+  stats_.resumed_within += static_cast<std::uint64_t>(people_.last_resumed_within());
   if (candidates == 0 || above == 0) return 0;
   int rejected = 0;
   // Safety rule: every candidate too risky → keep the least risky one only. A

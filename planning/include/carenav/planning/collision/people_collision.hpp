@@ -114,6 +114,10 @@ class PeopleCollisionModel {
   /// Trajectories the last evaluate() stopped early (RiskCutoff): their values are
   /// lower bounds, above the cutoff.
   int last_cut() const { return last_cut_; }
+  /// Of these, the ones stopped within a step, and the resumed ones that went on
+  /// from within one (the rest of the step's people, the product in the same order).
+  int last_cut_within() const { return last_cut_within_; }
+  int last_resumed_within() const { return last_resumed_within_; }
   /// Whether trajectory i was stopped early by the last evaluate() that computed it.
   bool was_cut(int i) const {
     return i >= 0 && static_cast<std::size_t>(i) < cut_.size() && cut_[static_cast<std::size_t>(i)] != 0;
@@ -160,7 +164,10 @@ class PeopleCollisionModel {
   std::vector<int> active_;       ///< chunk positions still evaluated (RiskCutoff)
   std::vector<double> partial_;   ///< per chunk position: the policy's risk so far
   std::vector<std::uint8_t> cut_;  ///< per trajectory: stopped early (was_cut)
-  std::vector<int> cut_step_;      ///< per trajectory: the step it was stopped after
+  std::vector<int> cut_step_;      ///< per trajectory: the step it was stopped at
+  std::vector<int> cut_person_;    ///< per trajectory: within that step, after this person (−1: after the step)
+  std::vector<int> from_person_, late_;  ///< resume: per chunk position its first person; those not yet active
+  std::vector<std::uint8_t> crossed_;    ///< per chunk position: past the bound within the current step
   std::vector<int> first_, pending_;  ///< resume: per chunk position its first step; those not yet active
   const TrajectoryBatch* resumable_ = nullptr;  ///< the batch whose single chunk the arrays hold
   std::vector<double> acc_;       ///< mixture: one person's disc mass per trajectory of the chunk
@@ -176,7 +183,7 @@ class PeopleCollisionModel {
   double time_offset_ = 0.0;
   int n_people_ = 0;
   std::uint64_t skipped_ = 0, repaired_ = 0, last_integrals_ = 0, last_quadratures_ = 0, last_table_ = 0;
-  int last_cut_ = 0;
+  int last_cut_ = 0, last_cut_within_ = 0, last_resumed_within_ = 0;
 };
 
 }  // namespace carenav::planning

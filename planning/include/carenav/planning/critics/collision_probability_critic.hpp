@@ -76,6 +76,8 @@ class CollisionProbabilityCritic final : public Critic {
     std::uint64_t stale_people = 0;    ///< people ignored as older than max_age_s
     std::uint64_t non_finite = 0;      ///< risks that came out non-finite (taken as 1)
     std::uint64_t cut = 0;             ///< trajectory evaluations stopped early (early_exit)
+    std::uint64_t cut_within = 0;      ///< of those, stopped within a step (after some of its people)
+    std::uint64_t resumed_within = 0;  ///< resumed evaluations that went on from within a step
     std::uint64_t settled = 0;         ///< safety-rule cycles that evaluated cut candidates further
     std::uint64_t resumed = 0;         ///< trajectories evaluated again in those cycles
     std::uint64_t slowest_only = 0;    ///< of those, cycles where every candidate was within the margin: only the slowest were needed
