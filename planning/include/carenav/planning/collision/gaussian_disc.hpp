@@ -94,7 +94,7 @@ class DiscMassTable {
   static constexpr int kNs = static_cast<int>(kDiscSeriesSigma / kDs) + 3;
   /// The rows' y: from kYMin (8σ inside the rim: mass 1 to 1e-15; ρ = 0 lies
   /// above it once s > 1/16) to 8σ outside, y = 8 + 32s, so each row is as long
-  /// as its own s needs (packed: 3.8 MB).
+  /// as its own s needs (packed: 522k entries).
   static constexpr double kDy = 0.018, kYMin = -8.0, kY0 = kYMin - 2 * kDy;
   static double y_max(double s) { return 8.0 + 32.0 * s; }
   static constexpr double kSMin = 0.05;  ///< narrower: the quadrature (cheap there, few panels)
@@ -123,6 +123,8 @@ class DiscMassTable {
   /// fitted q is that elongated along the walking direction (beyond excess 2, the
   /// former limit, the quadrature took most of the planner's cycle).
   static int points_for(double excess_ratio);
+  /// The index in kRulePoints of points_for's rule.
+  static std::size_t rule_index(double excess_ratio);
   /// Largest excess ratio for each rule of kRulePoints but the last (above: 20).
   static constexpr std::array<double, 9> kPointsBelow{0.04, 0.35, 0.8, 1.3, 2.0, 2.5, 3.2, 3.7, 4.4};
   /// A Gauss–Hermite rule for E[f(Z)], Z ~ N(0, 1): E ≈ Σ_k weight[k]·(f(node[k]) + f(−node[k])).
@@ -156,11 +158,110 @@ class DiscMassTable {
   /// With F_j(i) the mass of row j (s = j·kDs) at y = kY0 + i·kDy, cell (j, i)
   /// is cells_[4 (start_[j] + i) ...] = F_j(i), F_j(i+1) − F_j(i), F_{j+1}(i),
   /// F_{j+1}(i+1) − F_{j+1}(i): one lookup's four loads from one place, two
-  /// subtractions fewer (13 % of a pair's cost against two separate rows,
+  /// subtractions fewer (7 % of a pair's cost against two separate rows,
   /// 4× the memory: 17 MB). Doubles: floats halve it, but their conversions
   /// cost 6 % of the open-hall cycle (bench_planning, side by side).
   std::vector<double> cells_;
   std::array<std::size_t, kNs + 1> start_{};
 };
+
+// The per-pair hot path, inline: the planner's pair loop (people_collision.cpp)
+// calls it for every table pair.
+inline void DiscMassTable::lookup(double fy, const Column& c, double weight, double& s0, double& s1) const {
+  // Clamped, not branched: beyond either end the rows hold 1 or 0 to 1e-15.
+  // The comparisons send NaN to the first.
+  fy = fy > kFyMin ? fy : kFyMin;
+  fy = fy < c.fy_hi ? fy : c.fy_hi;
+  const int i = static_cast<int>(fy);
+  const double a = fy - i;
+  const double* q = c.cells + 4 * i;
+  s0 += weight * (q[0] + a * q[1]);
+  s1 += weight * (q[2] + a * q[3]);
+}
+
+inline DiscMassTable::Column DiscMassTable::column(double sigma, double R) const {
+  Column c;
+  const double fs = sigma / R * (1.0 / kDs);
+  const int j = static_cast<int>(fs);
+  c.w = fs - j;
+  c.cells = cells_.data() + 4 * start_[static_cast<std::size_t>(j)];
+  c.fy_hi = (y_max(j * kDs) - kY0) * (1.0 / kDy);
+  return c;
+}
+
+inline double DiscMassTable::isotropic(double rho, double sigma, double R) const {
+  const Column c = column(sigma, R);
+  double s0 = 0.0, s1 = 0.0;
+  lookup(((rho * rho - R * R) / (2.0 * R * sigma) - kY0) * (1.0 / kDy), c, 1.0, s0, s1);
+  return s0 + c.w * (s1 - s0);
+}
+
+inline std::size_t DiscMassTable::rule_index(double excess_ratio) {
+  std::size_t n = 0;
+  while (n < kPointsBelow.size() && excess_ratio > kPointsBelow[n]) ++n;
+  return n;
+}
+
+inline int DiscMassTable::points_for(double excess_ratio) { return kRulePoints[rule_index(excess_ratio)]; }
+
+inline const DiscMassTable::GaussHermite* DiscMassTable::rule(int points) const {
+  for (std::size_t r = 0; r < kRulePoints.size(); ++r) {
+    if (kRulePoints[r] == points) return &rules_[r];
+  }
+  return nullptr;
+}
+
+inline double DiscMassTable::probability(double mx, double my, double sxx, double sxy, double syy, double R) const {
+  return probability(mx, my, sxx, sxy, syy, R, 0);
+}
+
+inline double DiscMassTable::probability(double mx, double my, double sxx, double sxy, double syy, double R,
+                                  int points) const {
+  return probability(mx, my, sxx, sxy, syy, eigenvalues(sxx, sxy, syy), R, points);
+}
+
+inline double DiscMassTable::probability(double mx, double my, double sxx, double sxy, double syy, const Eigen2& e, double R,
+                                  int points) const {
+  const double l_min = e.min, l_max = e.max;
+  if (!(l_min > 0.0) || !(R > 0.0)) return -1.0;
+  const double sigma = std::sqrt(l_min);
+  if (!(sigma >= kSMin * R && sigma < kDiscSeriesSigma * R)) return -1.0;
+  const double excess = l_max - l_min;  // along the major axis u
+  if (!(excess <= kMaxExcess * l_min)) return -1.0;
+  const double rho2 = mx * mx + my * my;
+  if (excess <= 1e-12 * l_min) return std::clamp(isotropic(std::sqrt(rho2), sigma, R), 0.0, 1.0);
+  const GaussHermite* gh = points > 0 ? rule(points) : &rules_[rule_index(excess / l_min)];
+  if (gh == nullptr) return -1.0;
+  const auto half = static_cast<std::size_t>(gh->used);
+  // Major eigenvector from the better-conditioned row of S − λ_max I.
+  double ux = sxy, uy = l_max - sxx;
+  if (std::abs(l_max - syy) > std::abs(uy)) {
+    ux = l_max - syy;
+    uy = sxy;
+  }
+  // d = x + e·u, x ~ N(μ, λ_min I), e ~ N(0, excess): the isotropic mass averaged
+  // over e; σ, hence the table column, is the same for every node. With |u|² =
+  // excess, |μ ± z·u|² = ρ² + z²·excess ± 2z·μᵀu: no per-node vector.
+  const double mu = (mx * ux + my * uy) * std::sqrt(excess / (ux * ux + uy * uy));
+  const Column c = column(sigma, R);
+  // The nodes' grid positions (y − kY0)/kDy first, in pairs (±z) the compiler
+  // can put in one vector, then the table. (A node through the disc's centre
+  // may round below −1/(2s): the row's continuation covers it.)
+  const double inv = 1.0 / (2.0 * R * sigma * kDy), base0 = rho2 - R * R, off = -kY0 * (1.0 / kDy);
+  std::array<double, 2 * kMaxHalf> fy;
+  for (std::size_t k = 0; k < half; ++k) {
+    const double z = gh->node[k];
+    const double base = base0 + z * z * excess, cross = 2.0 * z * mu;
+    fy[2 * k] = (base + cross) * inv + off;
+    fy[2 * k + 1] = (base - cross) * inv + off;
+  }
+  // Each row's sum apart; the interpolation along s once, at the end.
+  double s0 = 0.0, s1 = 0.0;
+  for (std::size_t k = 0; k < half; ++k) {
+    lookup(fy[2 * k], c, gh->weight[k], s0, s1);
+    lookup(fy[2 * k + 1], c, gh->weight[k], s0, s1);
+  }
+  return std::clamp(s0 + c.w * (s1 - s0), 0.0, 1.0);
+}
 
 }  // namespace carenav::planning
