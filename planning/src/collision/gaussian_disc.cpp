@@ -279,5 +279,4 @@ const DiscMassTable& DiscMassTable::instance() {
   return table;
 }
 
-
 }  // namespace carenav::planning

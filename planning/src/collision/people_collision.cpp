@@ -411,7 +411,9 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
     for (int q = 0; q < n_late; ++q) act[na++] = late[q];
     if (cutting) {
       // The policy's risk so far is a lower bound of the final one: past the
-      // bound, the trajectory is rejected whatever follows.
+      // bound, the trajectory is rejected whatever follows. (Crossings within
+      // the step were cut above; here the step's risk is added to each partial,
+      // and those resumed after the step's last person, already past, are cut.)
       int kept = 0;
       for (int a = 0; a < na; ++a) {
         const int i = act[a];

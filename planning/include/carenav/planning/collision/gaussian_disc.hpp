@@ -71,8 +71,9 @@ inline double gaussian_disc_series(double mx, double my, double a, double b, dou
 /// the bicubic stencil it replaces, on a 4× coarser grid, took 3× as long per
 /// lookup). y ≈ (ρ − R)/σ at the rim, where the mass changes fastest, and is
 /// stretched beyond it; a node's y needs no square root, which was a quarter
-/// of a pair's cost when the table was over (ρ − R)/σ. An anisotropic S = λ_min I + (λ_max − λ_min) u uᵀ is the isotropic
-/// mass averaged over the excess along u by Gauss–Hermite (2 to 20 points, by
+/// of a pair's cost when the table was over (ρ − R)/σ. An anisotropic
+/// S = λ_min I + (λ_max − λ_min) u uᵀ is the isotropic mass averaged over the
+/// excess along u by Gauss–Hermite (2 to 20 points, by
 /// points_for). Valid for kSMin·R ≤ σ_min < kDiscSeriesSigma·R and λ_max ≤
 /// (1 + kMaxExcess) λ_min; elsewhere probability() returns −1 and the caller
 /// integrates. Error ≤ 1.5e-4 over that regime (tests, against
@@ -216,12 +217,12 @@ inline double DiscMassTable::probability(double mx, double my, double sxx, doubl
 }
 
 inline double DiscMassTable::probability(double mx, double my, double sxx, double sxy, double syy, double R,
-                                  int points) const {
+                                         int points) const {
   return probability(mx, my, sxx, sxy, syy, eigenvalues(sxx, sxy, syy), R, points);
 }
 
-inline double DiscMassTable::probability(double mx, double my, double sxx, double sxy, double syy, const Eigen2& e, double R,
-                                  int points) const {
+inline double DiscMassTable::probability(double mx, double my, double sxx, double sxy, double syy, const Eigen2& e,
+                                         double R, int points) const {
   const double l_min = e.min, l_max = e.max;
   if (!(l_min > 0.0) || !(R > 0.0)) return -1.0;
   const double sigma = std::sqrt(l_min);
