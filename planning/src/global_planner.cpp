@@ -11,6 +11,7 @@ void GlobalPlannerConfig::validate(Validator& v) const {
   v.check(blocked_cycles_to_replan >= 1, "blocked_cycles_to_replan", blocked_cycles_to_replan, "must be >= 1");
   v.check(blocked_check_distance > 0.0, "blocked_check_distance", blocked_check_distance, "must be > 0 m");
   v.check(max_path_points >= 2, "max_path_points", max_path_points, "must be >= 2");
+  v.check(overlay_refresh_cycles >= 0, "overlay_refresh_cycles", overlay_refresh_cycles, "must be >= 0 (0: never)");
 }
 
 namespace {
@@ -42,12 +43,15 @@ bool GlobalPlanner::set_goal(const Eigen::Vector2d& goal_map) {
   replan_after_ = cfg_.blocked_cycles_to_replan;
   path_len_ = 0;
   goal_ = goal_map;
+  overlay_active_ = false;
+  ++nf_version_;
   has_goal_ = nf_.compute(goal_map);
   return has_goal_;
 }
 
 void GlobalPlanner::clear_goal() {
   has_goal_ = false;
+  overlay_active_ = false;
   blocked_cycles_ = 0;
   path_len_ = 0;
 }
@@ -98,6 +102,31 @@ Eigen::Vector2d GlobalPlanner::select_local_goal(const estimation::LocalCostmap&
   return path_[path_len_ - 1];
 }
 
+bool GlobalPlanner::replan_with(const Eigen::Vector2d& p, const estimation::LocalCostmap& costmap) {
+  ++nf_version_;
+  overlay_age_ = 0;
+  overlay_active_ = nf_.compute(goal_, costmap) && extract(p) > 0;
+  if (!overlay_active_) {
+    ++failed_replans_;
+    nf_.compute(goal_);
+    extract(p);
+  }
+  return overlay_active_;
+}
+
+void GlobalPlanner::refresh_overlay(const Eigen::Vector2d& p, const estimation::LocalCostmap& costmap) {
+  // The static NF first: if its path is free now, what the overlay fenced off has gone.
+  ++overlay_refreshes_;
+  ++nf_version_;
+  overlay_active_ = false;
+  nf_.compute(goal_);
+  if (extract(p) > 0 && !path_blocked(p, costmap)) {
+    ++overlays_cleared_;
+    return;
+  }
+  replan_with(p, costmap);
+}
+
 GlobalPlanner::Status GlobalPlanner::update(const Pose2& X_map_base, const estimation::LocalCostmap& costmap) {
   Status st;
   const Eigen::Vector2d p = X_map_base.translation();
@@ -118,19 +147,19 @@ GlobalPlanner::Status GlobalPlanner::update(const Pose2& X_map_base, const estim
     blocked_cycles_ = 0;
     ++replans_;
     st.replanned = true;
-    const bool ok = nf_.compute(goal_, costmap);
-    if (!ok || extract(p) == 0) {
-      // The overlay closes every way (or covers the goal): keep the static plan and let the
-      // local planner wait in front of the obstacle. Each failure doubles the wait before
-      // the next attempt (up to 16×): a closed corridor would otherwise cost two
-      // wavefronts every few cycles.
-      ++failed_replans_;
-      replan_after_ = std::min(2 * replan_after_, 16 * cfg_.blocked_cycles_to_replan);
-      nf_.compute(goal_);
-      extract(p);
-    } else {
+    if (replan_with(p, costmap)) {
       replan_after_ = cfg_.blocked_cycles_to_replan;
+    } else {
+      // The overlay closes every way (or covers the goal): the static plan is kept and
+      // the local planner waits in front of the obstacle. Each failure doubles the wait
+      // before the next attempt (up to 16×): a closed corridor would otherwise cost two
+      // wavefronts every few cycles.
+      replan_after_ = std::min(2 * replan_after_, 16 * cfg_.blocked_cycles_to_replan);
     }
+    st.path_blocked = path_len_ > 0 && path_blocked(p, costmap);
+  } else if (overlay_active_ && cfg_.overlay_refresh_cycles > 0 && ++overlay_age_ >= cfg_.overlay_refresh_cycles) {
+    st.refreshed = true;
+    refresh_overlay(p, costmap);
     st.path_blocked = path_len_ > 0 && path_blocked(p, costmap);
   }
   st.blocked_cycles = blocked_cycles_;

@@ -232,6 +232,7 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     g.get("blocked_cycles_to_replan", p.global.blocked_cycles_to_replan);
     g.get("max_path_points", p.global.max_path_points);
     g.get("blocked_check_distance", p.global.blocked_check_distance);
+    g.get("overlay_refresh_cycles", p.global.overlay_refresh_cycles);
     g.get("clearance_distance", p.global.nf.clearance_distance);
     g.get("clearance_weight", p.global.nf.clearance_weight);
     g.get("unknown_is_free", p.global.nf.unknown_is_free);

@@ -514,6 +514,8 @@ RunResult Controller::collect(const RunOptions& options, double wall_s) {
   r.stale_cycles = p.planning->stats().stale_cycles;
   r.fallback_cycles = p.planning->stats().fallback_cycles;
   r.replans = p.planner.global().replans();
+  r.overlay_refreshes = p.planner.global().overlay_refreshes();
+  r.overlays_cleared = p.planner.global().overlays_cleared();
   const auto& es = p.estimation->stats();
   r.rejected_scans = es.rejected_scans;
   r.rejected_wheel_states = es.rejected_wheel_states;

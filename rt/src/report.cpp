@@ -119,7 +119,9 @@ std::string summary_json(const RunResult& r) {
                   {"skipped_slots", r.planner_skipped_slots},
                   {"stale_sensing_cycles", r.stale_cycles},
                   {"fallback_cycles", r.fallback_cycles},
-                  {"replans", r.replans}};
+                  {"replans", r.replans},
+                  {"overlay_refreshes", r.overlay_refreshes},
+                  {"overlays_cleared", r.overlays_cleared}};
   j["queue_drops"] = {{"scans", r.drops_scans}, {"wheel_states", r.drops_wheel_states}, {"fixes", r.drops_fixes}};
   j["rejected_inputs"] = {
       {"scans", r.rejected_scans}, {"wheel_states", r.rejected_wheel_states}, {"fixes", r.rejected_fixes}};

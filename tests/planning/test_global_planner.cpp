@@ -112,6 +112,90 @@ TEST_F(GlobalPlannerTest, ReplansAfterNBlockedCyclesNotBefore) {
   EXPECT_EQ(gp.replans(), 1u);
 }
 
+TEST_F(GlobalPlannerTest, OverlayIsDroppedOnceWhatBlockedThePathHasGone) {
+  // A person stood on the path long enough for a replan, then walked away: the
+  // overlay must not keep fencing off where they stood.
+  GlobalPlannerConfig cfg;
+  cfg.blocked_cycles_to_replan = 2;
+  cfg.overlay_refresh_cycles = 4;
+  GlobalPlanner gp(map_, cfg);
+  ASSERT_TRUE(gp.set_goal({19.0, 1.6}));
+  const Pose2 X{2.0, 1.6, 0.0};
+  auto blocked = test::make_costmap(X.translation(), 8.0);
+  test::add_lethal_disc(blocked, {4.0, 1.6}, 0.3);
+  test::finalise(blocked, 0.3);
+  const auto clear = test::make_costmap(X.translation(), 8.0);
+  EXPECT_FALSE(gp.update(X, blocked).replanned);
+  ASSERT_TRUE(gp.update(X, blocked).replanned);
+  ASSERT_TRUE(gp.overlay_active());
+  EXPECT_FALSE(std::isfinite(gp.nf().value_at({4.0, 1.6})));
+  const std::uint64_t version = gp.nf_version();
+  // Gone: the detour is kept until the check, then the static NF is back.
+  for (int i = 1; i < 4; ++i) {
+    const auto st = gp.update(X, clear);
+    EXPECT_FALSE(st.refreshed) << i;
+    EXPECT_FALSE(std::isfinite(gp.nf().value_at({4.0, 1.6}))) << i;
+  }
+  const auto st = gp.update(X, clear);
+  EXPECT_TRUE(st.refreshed);
+  EXPECT_FALSE(st.replanned);
+  EXPECT_FALSE(gp.overlay_active());
+  EXPECT_EQ(gp.overlay_refreshes(), 1u);
+  EXPECT_EQ(gp.overlays_cleared(), 1u);
+  EXPECT_NE(gp.nf_version(), version);
+  EXPECT_NEAR(gp.nf().value_at({4.0, 1.6}), 15.0, 0.06);
+  EXPECT_NEAR(st.distance_to_goal, 17.0, 0.06);
+  // No overlay, no further checks.
+  for (int i = 0; i < 10; ++i) EXPECT_FALSE(gp.update(X, clear).refreshed);
+  EXPECT_EQ(gp.overlay_refreshes(), 1u);
+}
+
+TEST_F(GlobalPlannerTest, OverlayIsRecomputedWhileTheBlockageStays) {
+  // Still there at the check (it moved 0.6 m): the overlay follows the current costmap.
+  GlobalPlannerConfig cfg;
+  cfg.blocked_cycles_to_replan = 1;
+  cfg.overlay_refresh_cycles = 3;
+  GlobalPlanner gp(map_, cfg);
+  ASSERT_TRUE(gp.set_goal({19.0, 1.6}));
+  const Pose2 X{2.0, 1.6, 0.0};
+  auto first = test::make_costmap(X.translation(), 8.0);
+  test::add_lethal_disc(first, {4.0, 1.6}, 0.3);
+  test::finalise(first, 0.3);
+  auto moved = test::make_costmap(X.translation(), 8.0);
+  test::add_lethal_disc(moved, {4.6, 1.6}, 0.3);
+  test::finalise(moved, 0.3);
+  ASSERT_TRUE(gp.update(X, first).replanned);
+  // Counted from the last replan: the detour may meet the moved blob and replan at once.
+  for (int i = 0; i < 3 && gp.update(X, moved).replanned; ++i) {
+  }
+  EXPECT_FALSE(gp.update(X, moved).refreshed);
+  const auto st = gp.update(X, moved);
+  EXPECT_TRUE(st.refreshed);
+  EXPECT_TRUE(gp.overlay_active());
+  EXPECT_EQ(gp.overlays_cleared(), 0u);
+  EXPECT_TRUE(std::isfinite(gp.nf().value_at({3.9, 1.6})));   // where it was: free again
+  EXPECT_FALSE(std::isfinite(gp.nf().value_at({4.6, 1.6})));  // where it is
+  ASSERT_TRUE(st.has_path);
+  EXPECT_FALSE(st.path_blocked);
+}
+
+TEST_F(GlobalPlannerTest, OverlayRefreshOffKeepsTheOverlay) {
+  GlobalPlannerConfig cfg;
+  cfg.blocked_cycles_to_replan = 1;
+  cfg.overlay_refresh_cycles = 0;
+  GlobalPlanner gp(map_, cfg);
+  ASSERT_TRUE(gp.set_goal({19.0, 1.6}));
+  const Pose2 X{2.0, 1.6, 0.0};
+  auto blocked = test::make_costmap(X.translation(), 8.0);
+  test::add_lethal_disc(blocked, {4.0, 1.6}, 0.3);
+  test::finalise(blocked, 0.3);
+  ASSERT_TRUE(gp.update(X, blocked).replanned);
+  const auto clear = test::make_costmap(X.translation(), 8.0);
+  for (int i = 0; i < 50; ++i) EXPECT_FALSE(gp.update(X, clear).refreshed);
+  EXPECT_TRUE(gp.overlay_active());
+  EXPECT_FALSE(std::isfinite(gp.nf().value_at({4.0, 1.6})));
+}
+
 TEST_F(GlobalPlannerTest, TransientBlockageDoesNotReplan) {
   GlobalPlannerConfig cfg;
   cfg.blocked_cycles_to_replan = 3;
@@ -173,14 +257,17 @@ TEST(GlobalPlannerConfig, ValidationNamesNestedKeys) {
   GlobalPlannerConfig c;
   c.lookahead = 0.0;
   c.blocked_cycles_to_replan = 0;
+  c.overlay_refresh_cycles = -1;
   c.nf.clearance_weight = 1000.0;
   Validator v("global");
   c.validate(v);
-  ASSERT_EQ(v.issues().size(), 3u);
+  ASSERT_EQ(v.issues().size(), 4u);
   EXPECT_EQ(v.issues()[0].key, "global.nf.clearance_weight");
   EXPECT_EQ(v.issues()[0].rule, "must be in [0, 100]");
   EXPECT_EQ(v.issues()[1].key, "global.lookahead");
   EXPECT_EQ(v.issues()[2].key, "global.blocked_cycles_to_replan");
+  EXPECT_EQ(v.issues()[3].key, "global.overlay_refresh_cycles");
+  EXPECT_EQ(v.issues()[3].rule, "must be >= 0 (0: never)");
   EXPECT_THROW(GlobalPlanner(test::corridor_map(4, 2), c), ConfigError);
 }
 

@@ -175,12 +175,12 @@ void PlannerTap::tick(TimeNs now) {
   const auto path = planner_.global().path();
   g.n_path = std::min(path.size(), g.path.size());
   for (std::size_t i = 0; i < g.n_path; ++i) g.path[i] = {path[i].x(), path[i].y()};
-  // The NF only when it changed (new goal or replan): a full map of bytes.
+  // The NF only when it changed (new goal, replan, overlay refresh): a full map of bytes.
   const auto& nf = planner_.global().nf();
-  const std::uint64_t replans = planner_.global().replans();
-  g.has_nf = replans != nf_replans_ || nf.goal() != nf_goal_;
+  const std::uint64_t version = planner_.global().nf_version();
+  g.has_nf = version != nf_version_ || nf.goal() != nf_goal_;
   if (g.has_nf) {
-    nf_replans_ = replans;
+    nf_version_ = version;
     nf_goal_ = nf.goal();
     const GridGeometry& geo = nf.geometry();
     double max_v = 0.0;

@@ -20,6 +20,10 @@ struct GlobalPlannerConfig {
   int blocked_cycles_to_replan = 5;  ///< consecutive blocked cycles before replanning with the costmap overlay
   double blocked_check_distance = 3.0;  ///< m along the path from the robot that is checked for blockage
   int max_path_points = 20000;       ///< capacity of the path buffer (points ≈ cells)
+  /// Cycles an overlay NF is kept before it is checked against the current costmap
+  /// (0: never). What blocked the path is often a person, gone a second later; a kept
+  /// overlay would fence in the place where they stood for good.
+  int overlay_refresh_cycles = 10;
 
   void validate(Validator& v) const;
 };
@@ -40,6 +44,7 @@ class GlobalPlanner {
   struct Status {
     bool has_path = false;
     bool replanned = false;                 ///< this cycle recomputed the NF with the overlay
+    bool refreshed = false;                 ///< this cycle checked an overlay NF against the current costmap
     double distance_to_goal = NavigationFunction::kInf;  ///< m, NF value at the robot (with clearance cost)
     Eigen::Vector2d local_goal = Eigen::Vector2d::Zero();  ///< m, map frame
     std::size_t path_points = 0;
@@ -53,7 +58,9 @@ class GlobalPlanner {
   /// for blocked_cycles_to_replan consecutive cycles, recomputes the NF with the costmap
   /// overlay (if the overlay leaves the robot without a path, the static NF is restored and
   /// the count starts again, needing twice as many cycles each time, up to 16×, until the
-  /// path is free again or a replan succeeds). Returns the local goal: the path point `lookahead` metres
+  /// path is free again or a replan succeeds). An overlay NF is checked again every
+  /// overlay_refresh_cycles: the static NF comes back if its path is no longer blocked,
+  /// otherwise the overlay is recomputed from the current costmap. Returns the local goal: the path point `lookahead` metres
   /// along the path, or the last point before the path first leaves the local window.
   /// Real-time safe (no allocation); the replan is a bounded wavefront.
   Status update(const Pose2& X_map_base, const estimation::LocalCostmap& costmap);
@@ -68,11 +75,21 @@ class GlobalPlanner {
   /// Overlay replans that left the robot without a path (static NF restored).
   std::uint64_t failed_replans() const { return failed_replans_; }
   const GlobalPlannerConfig& config() const { return cfg_; }
+  /// The NF includes a costmap overlay (a replan that succeeded, not yet cleared).
+  bool overlay_active() const { return overlay_active_; }
+  /// Overlay checks (overlay_refresh_cycles), and those that restored the static NF.
+  std::uint64_t overlay_refreshes() const { return overlay_refreshes_; }
+  std::uint64_t overlays_cleared() const { return overlays_cleared_; }
+  /// Changes whenever the NF is recomputed (goal, replan, refresh): for loggers.
+  std::uint64_t nf_version() const { return nf_version_; }
 
  private:
   bool path_blocked(const Eigen::Vector2d& p_robot, const estimation::LocalCostmap& costmap) const;
   Eigen::Vector2d select_local_goal(const estimation::LocalCostmap& costmap) const;
   std::size_t extract(const Eigen::Vector2d& p_robot);
+  /// Recomputes the NF with the overlay; on failure restores the static NF. True if the overlay holds.
+  bool replan_with(const Eigen::Vector2d& p_robot, const estimation::LocalCostmap& costmap);
+  void refresh_overlay(const Eigen::Vector2d& p_robot, const estimation::LocalCostmap& costmap);
 
   GlobalPlannerConfig cfg_;
   NavigationFunction nf_;
@@ -84,6 +101,11 @@ class GlobalPlanner {
   int replan_after_ = 1;  // blocked cycles needed for the next replan (backs off after failures)
   std::uint64_t replans_ = 0;
   std::uint64_t failed_replans_ = 0;
+  bool overlay_active_ = false;
+  int overlay_age_ = 0;  // cycles since the overlay was last computed
+  std::uint64_t overlay_refreshes_ = 0;
+  std::uint64_t overlays_cleared_ = 0;
+  std::uint64_t nf_version_ = 0;
 };
 
 }  // namespace carenav::planning

@@ -68,6 +68,8 @@ struct RunResult {
   std::uint64_t stale_cycles = 0;
   std::uint64_t fallback_cycles = 0;
   std::uint64_t replans = 0;
+  std::uint64_t overlay_refreshes = 0;  ///< overlay NFs checked against the current costmap
+  std::uint64_t overlays_cleared = 0;   ///< of which the static NF came back
   std::uint64_t rejected_scans = 0, rejected_wheel_states = 0, rejected_fixes = 0;
   PeopleTrackerReport people_tracker;
   std::uint64_t command_hash = 0;

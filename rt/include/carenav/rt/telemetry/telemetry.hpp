@@ -209,7 +209,7 @@ class PlannerTap final : public Stage {
   TimeNs grid_period_;
   TimeNs next_grid_ = 0;
   std::uint64_t last_cycle_ = 0;
-  std::uint64_t nf_replans_ = ~std::uint64_t{0};
+  std::uint64_t nf_version_ = ~std::uint64_t{0};
   Eigen::Vector2d nf_goal_{std::numeric_limits<double>::quiet_NaN(), 0.0};
   PlannerRecord rec_;
   GridRecord grid_;
