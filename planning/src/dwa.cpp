@@ -273,6 +273,7 @@ CriticContext Planner::context(const estimation::WorldSnapshot& world, const Pos
   ctx.velocity = velocity;
   ctx.local_goal_map = gs.local_goal;
   ctx.goal_map = global_.goal();
+  ctx.goal_tolerance = goal_active_ ? cfg_.dwa.goal_tolerance : 0.0;
   ctx.nf_start = gs.distance_to_goal;
   const Eigen::Vector2d d = gs.local_goal - X.translation();
   ctx.heading_to_local_goal = d.squaredNorm() > 1e-6 ? std::atan2(d.y(), d.x()) : X.yaw;

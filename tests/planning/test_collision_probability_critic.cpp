@@ -127,6 +127,57 @@ TEST(CollisionProbabilityCritic, UnexploredTimesAddRiskBeyondTheHorizon) {
   for (int i = 0; i < 4; ++i) EXPECT_GE(a.risk(i), b.risk(i) - 1e-12);
 }
 
+TEST(CollisionProbabilityCritic, RiskEndsAtTheGoal) {
+  // Goal 1 m ahead on the straight line, a person standing 1 m beyond it: the straight
+  // candidate arrives at step 9 (0.8 m/s, tolerance 0.25 m) and stops there, so the
+  // steps after it (and the unexplored times) are not its risk.
+  for (const char* policy : {"step", "trajectory"}) {
+    CollisionProbabilityConfig on, off;
+    on.policy = off.policy = policy;
+    on.reject_above = off.reject_above = 1.0;
+    off.until_goal = false;
+    Fixture a(on), b(off), no_goal(on);
+    for (Fixture* f : {&a, &b}) {
+      f->ctx.goal_map = {2.0, 5.0};
+      f->ctx.goal_tolerance = 0.25;
+    }
+    no_goal.ctx.goal_map = {2.0, 5.0};  // tolerance 0: the planner has no goal
+    for (Fixture* f : {&a, &b, &no_goal}) {
+      f->add(3.0, 5.0, 0.0, 0.0);
+      f->run();
+    }
+    EXPECT_GT(b.risk(0), 0.05) << policy;
+    EXPECT_LT(a.risk(0), 0.5 * b.risk(0)) << policy;
+    EXPECT_GT(a.risk(0), 0.0) << policy;  // the steps up to the goal still count
+    for (int i = 1; i < 4; ++i) EXPECT_EQ(a.risk(i), b.risk(i)) << policy << " " << i;  // never at the goal
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(no_goal.risk(i), b.risk(i)) << policy << " " << i;
+    EXPECT_EQ(a.critic.stats().goal_cycles, 1u);
+    EXPECT_EQ(a.critic.stats().goal_trajectories, 1u);
+    EXPECT_EQ(b.critic.stats().goal_cycles, 0u);
+  }
+}
+
+TEST(CollisionProbabilityCritic, RiskToTheGoalIsExactWithTheEarlyExit) {
+  // The early exit cuts on the whole horizon's risk; near the goal the candidates are
+  // evaluated in full, so the decisions are those of the full evaluation.
+  CollisionProbabilityConfig fast, full;
+  fast.reject_above = full.reject_above = 0.3;
+  full.early_exit = false;
+  Fixture a(fast), b(full);
+  for (Fixture* f : {&a, &b}) {
+    f->ctx.goal_map = {2.0, 5.0};
+    f->ctx.goal_tolerance = 0.25;
+    f->add(2.9, 5.0, 0.0, 0.0);
+    f->add(2.0, 6.2, 0.0, -0.3);
+  }
+  EXPECT_EQ(a.run(), b.run());
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(a.risk(i), b.risk(i)) << i;
+    EXPECT_EQ(a.batch.valid[static_cast<std::size_t>(i)], b.batch.valid[static_cast<std::size_t>(i)]) << i;
+  }
+  EXPECT_EQ(a.critic.stats().cut, 0u);
+}
+
 TEST(CollisionProbabilityCritic, RejectsAboveTheBoundAndKeepsTheRest) {
   // The risks first (nothing rejected), then a bound between the least and the most risky.
   CollisionProbabilityConfig c;
@@ -396,6 +447,37 @@ TEST_F(PaCorridor, PersonWalkingAtTheRobotMakesItSlowOrSwerve) {
   // gdwa drives straight at them; pa does not keep doing so.
   EXPECT_TRUE(rp.cmd.v < rg.cmd.v - 0.05 || std::abs(rp.cmd.w) > std::abs(rg.cmd.w) + 0.1)
       << "gdwa (" << rg.cmd.v << ", " << rg.cmd.w << ") pa (" << rp.cmd.v << ", " << rp.cmd.w << ")";
+}
+
+TEST_F(PaCorridor, ReachesAGoalBesideAStandingPerson) {
+  // A care robot's goal is often next to someone: the goal 0.76 m from a person who
+  // stands there (0.21 m between the 0.3 m footprint and the body at the goal).
+  // Stepped on an ideal unicycle at 10 Hz; without until_goal the robot waits short
+  // of the goal.
+  const auto drive = [&](bool until_goal) {
+    PlannerConfig c = config();
+    c.collision_probability.until_goal = until_goal;
+    Planner pa(map, c);
+    EXPECT_TRUE(pa.set_goal({10.0, 2.1}));
+    Pose2 X{7.0, 2.1, 0.0};
+    Twist2 v{0.0, 0.0};
+    for (int cycle = 0; cycle < 200; ++cycle) {
+      auto w = world(X, v);
+      w.people.push_back(person(10.7, 1.8, 0.0, 0.0));
+      const PlanResult r = pa.plan(w, static_cast<TimeNs>(cycle) * 100'000'000);
+      if (r.status == PlanStatus::GoalReached) return cycle;
+      v = r.cmd;
+      X.yaw += 0.05 * v.w;
+      X.x += 0.1 * v.v * std::cos(X.yaw);
+      X.y += 0.1 * v.v * std::sin(X.yaw);
+      X.yaw += 0.05 * v.w;
+    }
+    return -1;
+  };
+  const int with = drive(true);
+  EXPECT_GT(with, 0);
+  EXPECT_LT(with, 100);
+  EXPECT_EQ(drive(false), -1);
 }
 
 TEST_F(PaCorridor, EveryCommandTooRiskyChoosesTheLeastRiskyAndReportsIt) {

@@ -77,10 +77,40 @@ CollisionProbabilityCritic::CollisionProbabilityCritic(const CollisionProbabilit
       p_beyond_(static_cast<std::size_t>(max_trajectories), 0.0),
       risk_(static_cast<std::size_t>(max_trajectories), 0.0),
       bound_(static_cast<std::size_t>(max_trajectories), 0),
-      redo_(static_cast<std::size_t>(max_trajectories), 0) {}
+      redo_(static_cast<std::size_t>(max_trajectories), 0),
+      arrive_(static_cast<std::size_t>(max_trajectories), steps) {}
 
 RiskCutoff CollisionProbabilityCritic::cutoff_at(double above) const {
   return {above, cfg_.step_policy(), cfg_.step_discount};
+}
+
+bool CollisionProbabilityCritic::mark_arrivals(const TrajectoryBatch& b, const CriticContext& ctx,
+                                              std::span<const std::uint8_t> valid) {
+  const double tol = ctx.goal_tolerance;
+  bool any = false;
+  const Eigen::Vector2d g = ctx.goal_map;
+  // No candidate goes farther than its speed allows: most cycles need no search.
+  double v_max = 0.0;
+  for (int i = 0; i < b.count; ++i) v_max = std::max(v_max, std::abs(b.v[static_cast<std::size_t>(i)]));
+  const double reach = v_max * b.steps * b.dt + tol;
+  const bool near = cfg_.until_goal && tol > 0.0 && (g - ctx.X_map_base.translation()).squaredNorm() <= reach * reach;
+  for (int i = 0; i < b.count; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    arrive_[ui] = b.steps;
+    if (!near || !valid[ui]) continue;
+    for (int k = 0; k < b.steps; ++k) {
+      const std::size_t a = b.at(i, k);
+      const double dx = b.x[a] - g.x(), dy = b.y[a] - g.y();
+      if (dx * dx + dy * dy <= tol * tol) {
+        arrive_[ui] = k;
+        any = true;
+        ++stats_.goal_trajectories;
+        break;
+      }
+    }
+  }
+  if (any) ++stats_.goal_cycles;
+  return any;
 }
 
 void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticContext& ctx,
@@ -95,6 +125,7 @@ void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticC
         ctx.world == nullptr) {
       return;  // larger than configured: no risk known (the critic then scores 0)
     }
+    arrivals_ = mark_arrivals(b, ctx, valid);
   } else if (risk_batch_ != &b) {
     return;
   }
@@ -112,7 +143,9 @@ void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticC
     }
   }
   // Trajectories already rejected (e.g. by the footprint check) are not scored.
-  people_.evaluate(b, ctx.X_map_base, P0, robot_radius_, cfg_.unexplored, p_step, p_beyond, valid, cutoff, redo);
+  // A bound on the whole horizon says nothing about the steps up to the goal: in full.
+  const RiskCutoff cut = arrivals_ ? RiskCutoff{} : cutoff;
+  people_.evaluate(b, ctx.X_map_base, P0, robot_radius_, cfg_.unexplored, p_step, p_beyond, valid, cut, redo);
   if (cfg_.static_obstacles && ctx.nf != nullptr) {
     const ObstacleView obs(world.costmap, ctx.nf->grid());
     if (obs.costmap_ok()) static_.accumulate(b, ctx.X_map_base, P0, obs, world.costmap, p_step, redo);
@@ -125,14 +158,18 @@ void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticC
     const auto ui = static_cast<std::size_t>(i);
     if (again && !redo[ui]) continue;
     const double* p = p_step_.data() + b.at(i, 0);
+    // Up to the goal step included; beyond the horizon only if the goal is not reached.
+    const int last = arrivals_ ? std::min(arrive_[ui] + 1, b.steps) : b.steps;
+    const double beyond = last < b.steps ? 0.0 : p_beyond_[ui];
     double r = 0.0;
     if (step) {
       double w = 1.0;
-      for (int k = 0; k < b.steps; ++k, w *= g) r += w * p[k];
-      r = std::min(1.0, r + w * p_beyond_[ui]);
+      for (int k = 0; k < last; ++k, w *= g) r += w * p[k];
+      if (last == b.steps) r += w * beyond;
+      r = std::min(1.0, r);
     } else {
-      double survive = 1.0 - p_beyond_[ui];
-      for (int k = 0; k < b.steps; ++k) survive *= 1.0 - p[k];
+      double survive = 1.0 - beyond;
+      for (int k = 0; k < last; ++k) survive *= 1.0 - p[k];
       r = 1.0 - survive;
     }
     if (!std::isfinite(r)) {

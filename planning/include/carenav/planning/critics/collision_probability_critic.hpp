@@ -6,7 +6,8 @@
 //   trajectory  risk = 1 − Π_k (1 − P_k) · (1 − P_beyond)
 //   step        risk = min(1, Σ_k γ^k P_k + γ^N P_beyond)
 // where P_beyond is the probability at the earliest later contact (unexplored times,
-// switchable). reject() removes candidates whose risk exceeds reject_above; when every
+// switchable). With until_goal, a candidate that reaches the goal counts its steps
+// up to arrival only (the robot stops there). reject() removes candidates whose risk exceeds reject_above; when every
 // candidate does, the safety rule keeps one of the least risky (the slowest within
 // fallback_margin of the minimum: it slows or stops the robot) and reports it
 // (safety_fallback(), PlanStatus::MinRisk).
@@ -40,6 +41,11 @@ struct CollisionProbabilityConfig {
   /// kept candidates' risks are those of the full evaluation; false evaluates every
   /// candidate in full (the reference, for checks and timing).
   bool early_exit = true;
+  /// A candidate that comes within the goal tolerance counts the risk of its steps up to
+  /// there only (and none beyond the horizon): the planner stops the robot at the goal,
+  /// the arc past it is never driven. Without it, a goal beside a standing person is
+  /// never reached, the time there scored as if the robot drove on.
+  bool until_goal = true;
   double beta = 0.61;                 ///< 1/s, β of the fixed-β variant (pa-beta)
   double max_age_s = 1.0;             ///< s: people's estimates older than this are ignored
   double max_pose_sigma_xy = 0.5;     ///< m: the localisation covariance is capped here (lost fix: not the planner's job)
@@ -81,6 +87,8 @@ class CollisionProbabilityCritic final : public Critic {
     std::uint64_t settled = 0;         ///< safety-rule cycles that evaluated cut candidates further
     std::uint64_t resumed = 0;         ///< trajectories evaluated again in those cycles
     std::uint64_t slowest_only = 0;    ///< of those, cycles where every candidate was within the margin: only the slowest were needed
+    std::uint64_t goal_cycles = 0;     ///< cycles in which some candidate reached the goal (until_goal: evaluated in full)
+    std::uint64_t goal_trajectories = 0;  ///< candidates whose risk ended at the goal
   };
   const Stats& stats() const { return stats_; }
 
@@ -91,6 +99,9 @@ class CollisionProbabilityCritic final : public Critic {
   void compute(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid,
                const RiskCutoff& cutoff, std::span<const std::uint8_t> redo = {});
   RiskCutoff cutoff_at(double above) const;
+  /// until_goal: arrive_[i] = the first step of trajectory i within the goal
+  /// tolerance (steps if none). True if any arrives.
+  bool mark_arrivals(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid);
   /// Safety rule with early_exit: evaluate further those cut candidates that could
   /// still be the least risky or within fallback_margin of it.
   void settle_least_risky(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid);
@@ -102,6 +113,8 @@ class CollisionProbabilityCritic final : public Critic {
   std::vector<double> p_step_, p_beyond_, risk_;
   std::vector<std::uint8_t> bound_;  ///< per trajectory: risk_ is only a lower bound (cut)
   std::vector<std::uint8_t> redo_;   ///< settle_least_risky's selection
+  std::vector<int> arrive_;          ///< per trajectory: the step that reaches the goal (until_goal)
+  bool arrivals_ = false;            ///< some candidate of the batch reaches the goal
   int risk_count_ = 0;
   const TrajectoryBatch* risk_batch_ = nullptr;
   bool fallback_ = false;

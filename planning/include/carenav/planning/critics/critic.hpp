@@ -30,6 +30,7 @@ struct CriticContext {
   Twist2 velocity;                                   ///< measured, base frame
   Eigen::Vector2d local_goal_map = Eigen::Vector2d::Zero();
   Eigen::Vector2d goal_map = Eigen::Vector2d::Zero();
+  double goal_tolerance = 0.0;          ///< m: the planner stops within this of goal_map (0: no goal)
   double nf_start = 0.0;                ///< m, NF value at the robot
   double heading_to_local_goal = 0.0;   ///< rad, map-frame direction robot → local goal
   int recent_v_sign = 0;                ///< sign of the last |v| > ε command within the oscillation window, 0 if none
