@@ -158,9 +158,15 @@ GlobalPlanner::Status GlobalPlanner::update(const Pose2& X_map_base, const estim
     }
     st.path_blocked = path_len_ > 0 && path_blocked(p, costmap);
   } else if (overlay_active_ && cfg_.overlay_refresh_cycles > 0 && ++overlay_age_ >= cfg_.overlay_refresh_cycles) {
-    st.refreshed = true;
-    refresh_overlay(p, costmap);
-    st.path_blocked = path_len_ > 0 && path_blocked(p, costmap);
+    // Only when part of what the overlay blocked has cleared: a lasting blockage costs
+    // one pass over the costmap per check, not two wavefronts.
+    overlay_age_ = 0;
+    ++overlay_checks_;
+    if (nf_.overlay_stale(costmap)) {
+      st.refreshed = true;
+      refresh_overlay(p, costmap);
+      st.path_blocked = path_len_ > 0 && path_blocked(p, costmap);
+    }
   }
   st.blocked_cycles = blocked_cycles_;
   st.path_points = path_len_;

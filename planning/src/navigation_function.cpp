@@ -53,19 +53,28 @@ void NavigationFunction::unlink(std::int32_t n) {
   cells_[static_cast<std::size_t>(cn.next)].prev = cn.prev;
 }
 
-bool NavigationFunction::compute(const Eigen::Vector2d& goal_map) { return run(goal_map); }
-
-bool NavigationFunction::compute(const Eigen::Vector2d& goal_map, const estimation::LocalCostmap& overlay) {
-  mark_overlay(overlay, true);
-  const bool ok = run(goal_map);
-  mark_overlay(overlay, false);
-  return ok;
+bool NavigationFunction::compute(const Eigen::Vector2d& goal_map) {
+  clear_overlay();
+  return run(goal_map);
 }
 
-void NavigationFunction::mark_overlay(const estimation::LocalCostmap& overlay, bool set) {
+bool NavigationFunction::compute(const Eigen::Vector2d& goal_map, const estimation::LocalCostmap& overlay) {
+  // The marks stay until the next compute: overlay_stale() reads them.
+  clear_overlay();
+  mark_overlay(overlay);
+  return run(goal_map);
+}
+
+void NavigationFunction::clear_overlay() {
+  if (overlay_cells_ == 0) return;
+  for (Cell& c : cells_) c.flags = static_cast<std::uint8_t>(c.flags & ~kOverlay);
+  overlay_cells_ = 0;
+}
+
+void NavigationFunction::mark_overlay(const estimation::LocalCostmap& overlay) {
   const GridGeometry& og = overlay.geometry;
   const GridGeometry& g = grid_.geometry();
-  if (set) overlay_cells_ = 0;
+  overlay_cells_ = 0;
   if (og.width <= 0 || og.height <= 0 || overlay.cost.size() != og.size() || !(og.resolution > 0.0)) return;
   const double inv = 1.0 / g.resolution;
   const double shrink = 1e-6 * og.resolution;  // a cell touching an NF cell edge does not cover it
@@ -82,16 +91,36 @@ void NavigationFunction::mark_overlay(const estimation::LocalCostmap& overlay, b
       for (int cy = cy0; cy <= cy1; ++cy) {
         for (int cx = cx0; cx <= cx1; ++cx) {
           auto& s = cells_[static_cast<std::size_t>(grid_.index(cx, cy))].flags;
-          if (set) {
-            if (!(s & kOverlay)) ++overlay_cells_;
-            s = static_cast<std::uint8_t>(s | kOverlay);
-          } else {
-            s = static_cast<std::uint8_t>(s & ~kOverlay);
-          }
+          if (!(s & kOverlay)) ++overlay_cells_;
+          s = static_cast<std::uint8_t>(s | kOverlay);
         }
       }
     }
   }
+}
+
+bool NavigationFunction::overlay_stale(const estimation::LocalCostmap& now) const {
+  const GridGeometry& og = now.geometry;
+  const GridGeometry& g = grid_.geometry();
+  if (overlay_cells_ == 0) return false;
+  if (og.width <= 0 || og.height <= 0 || now.cost.size() != og.size() || !(og.resolution > 0.0)) return false;
+  // The NF cells inside the window; each overlay mark is looked up at its centre.
+  const double inv = 1.0 / g.resolution, oinv = 1.0 / og.resolution;
+  const int cx0 = std::max(0, static_cast<int>(std::floor((og.origin_x - g.origin_x) * inv)));
+  const int cy0 = std::max(0, static_cast<int>(std::floor((og.origin_y - g.origin_y) * inv)));
+  const int cx1 = std::min(g.width - 1, static_cast<int>(std::floor((og.origin_x + og.size_x() - g.origin_x) * inv)));
+  const int cy1 = std::min(g.height - 1, static_cast<int>(std::floor((og.origin_y + og.size_y() - g.origin_y) * inv)));
+  for (int cy = cy0; cy <= cy1; ++cy) {
+    const int oy = static_cast<int>(std::floor((g.origin_y + (cy + 0.5) * g.resolution - og.origin_y) * oinv));
+    if (oy < 0 || oy >= og.height) continue;
+    for (int cx = cx0; cx <= cx1; ++cx) {
+      if (!(cells_[static_cast<std::size_t>(grid_.index(cx, cy))].flags & kOverlay)) continue;
+      const int ox = static_cast<int>(std::floor((g.origin_x + (cx + 0.5) * g.resolution - og.origin_x) * oinv));
+      if (ox < 0 || ox >= og.width) continue;
+      if (!overlay_blocks(now.cost[og.index(ox, oy)])) return true;
+    }
+  }
+  return false;
 }
 
 bool NavigationFunction::run(const Eigen::Vector2d& goal_map) {

@@ -151,9 +151,10 @@ TEST_F(GlobalPlannerTest, OverlayIsDroppedOnceWhatBlockedThePathHasGone) {
 }
 
 TEST_F(GlobalPlannerTest, OverlayIsRecomputedWhileTheBlockageStays) {
-  // Still there at the check (it moved 0.6 m): the overlay follows the current costmap.
+  // Still there at the check but moved 0.6 m: where it was has cleared, so the overlay
+  // is recomputed from the current costmap (the static path is still blocked).
   GlobalPlannerConfig cfg;
-  cfg.blocked_cycles_to_replan = 1;
+  cfg.blocked_cycles_to_replan = 5;  // no ordinary replan within the 3 cycles
   cfg.overlay_refresh_cycles = 3;
   GlobalPlanner gp(map_, cfg);
   ASSERT_TRUE(gp.set_goal({19.0, 1.6}));
@@ -164,19 +165,49 @@ TEST_F(GlobalPlannerTest, OverlayIsRecomputedWhileTheBlockageStays) {
   auto moved = test::make_costmap(X.translation(), 8.0);
   test::add_lethal_disc(moved, {4.6, 1.6}, 0.3);
   test::finalise(moved, 0.3);
+  for (int i = 0; i < 4; ++i) ASSERT_FALSE(gp.update(X, first).replanned);
   ASSERT_TRUE(gp.update(X, first).replanned);
-  // Counted from the last replan: the detour may meet the moved blob and replan at once.
-  for (int i = 0; i < 3 && gp.update(X, moved).replanned; ++i) {
-  }
+  EXPECT_FALSE(gp.update(X, moved).refreshed);
   EXPECT_FALSE(gp.update(X, moved).refreshed);
   const auto st = gp.update(X, moved);
   EXPECT_TRUE(st.refreshed);
+  EXPECT_FALSE(st.replanned);
   EXPECT_TRUE(gp.overlay_active());
+  EXPECT_EQ(gp.overlay_refreshes(), 1u);
   EXPECT_EQ(gp.overlays_cleared(), 0u);
   EXPECT_TRUE(std::isfinite(gp.nf().value_at({3.9, 1.6})));   // where it was: free again
   EXPECT_FALSE(std::isfinite(gp.nf().value_at({4.6, 1.6})));  // where it is
   ASSERT_TRUE(st.has_path);
   EXPECT_FALSE(st.path_blocked);
+}
+
+TEST_F(GlobalPlannerTest, LastingBlockageIsCheckedButNotRecomputed) {
+  // Still there, unchanged: each check is one pass over the costmap, no wavefront.
+  GlobalPlannerConfig cfg;
+  cfg.blocked_cycles_to_replan = 1;
+  cfg.overlay_refresh_cycles = 2;
+  GlobalPlanner gp(map_, cfg);
+  ASSERT_TRUE(gp.set_goal({19.0, 1.6}));
+  const Pose2 X{2.0, 1.6, 0.0};
+  auto blocked = test::make_costmap(X.translation(), 8.0);
+  test::add_lethal_disc(blocked, {4.0, 1.6}, 0.3);
+  test::finalise(blocked, 0.3);
+  ASSERT_TRUE(gp.update(X, blocked).replanned);
+  const std::uint64_t version = gp.nf_version();
+  for (int i = 0; i < 10; ++i) {
+    const auto st = gp.update(X, blocked);
+    EXPECT_FALSE(st.refreshed) << i;
+    EXPECT_FALSE(st.replanned) << i;
+  }
+  EXPECT_EQ(gp.overlay_checks(), 5u);
+  EXPECT_EQ(gp.overlay_refreshes(), 0u);
+  EXPECT_EQ(gp.nf_version(), version);
+  EXPECT_TRUE(gp.overlay_active());
+  // Cleared: the next check restores the static NF.
+  const auto clear = test::make_costmap(X.translation(), 8.0);
+  EXPECT_FALSE(gp.update(X, clear).refreshed);
+  EXPECT_TRUE(gp.update(X, clear).refreshed);
+  EXPECT_FALSE(gp.overlay_active());
 }
 
 TEST_F(GlobalPlannerTest, OverlayRefreshOffKeepsTheOverlay) {

@@ -21,7 +21,7 @@ struct GlobalPlannerConfig {
   double blocked_check_distance = 3.0;  ///< m along the path from the robot that is checked for blockage
   int max_path_points = 20000;       ///< capacity of the path buffer (points ≈ cells)
   /// Cycles an overlay NF is kept before it is checked against the current costmap
-  /// (0: never). What blocked the path is often a person, gone a second later; a kept
+  /// (0: never); recomputed only if part of what it blocked has cleared. What blocked the path is often a person, gone a second later; a kept
   /// overlay would fence in the place where they stood for good.
   int overlay_refresh_cycles = 10;
 
@@ -44,7 +44,7 @@ class GlobalPlanner {
   struct Status {
     bool has_path = false;
     bool replanned = false;                 ///< this cycle recomputed the NF with the overlay
-    bool refreshed = false;                 ///< this cycle checked an overlay NF against the current costmap
+    bool refreshed = false;                 ///< this cycle recomputed a partly cleared overlay NF
     double distance_to_goal = NavigationFunction::kInf;  ///< m, NF value at the robot (with clearance cost)
     Eigen::Vector2d local_goal = Eigen::Vector2d::Zero();  ///< m, map frame
     std::size_t path_points = 0;
@@ -60,7 +60,8 @@ class GlobalPlanner {
   /// the count starts again, needing twice as many cycles each time, up to 16×, until the
   /// path is free again or a replan succeeds). An overlay NF is checked again every
   /// overlay_refresh_cycles: the static NF comes back if its path is no longer blocked,
-  /// otherwise the overlay is recomputed from the current costmap. Returns the local goal: the path point `lookahead` metres
+  /// otherwise the overlay is recomputed from the current costmap (both only once part of
+  /// what the overlay blocked is seen free). Returns the local goal: the path point `lookahead` metres
   /// along the path, or the last point before the path first leaves the local window.
   /// Real-time safe (no allocation); the replan is a bounded wavefront.
   Status update(const Pose2& X_map_base, const estimation::LocalCostmap& costmap);
@@ -77,7 +78,9 @@ class GlobalPlanner {
   const GlobalPlannerConfig& config() const { return cfg_; }
   /// The NF includes a costmap overlay (a replan that succeeded, not yet cleared).
   bool overlay_active() const { return overlay_active_; }
-  /// Overlay checks (overlay_refresh_cycles), and those that restored the static NF.
+  /// Overlay checks (every overlay_refresh_cycles), the recomputes they led to (part of
+  /// the overlay had cleared), and those that restored the static NF.
+  std::uint64_t overlay_checks() const { return overlay_checks_; }
   std::uint64_t overlay_refreshes() const { return overlay_refreshes_; }
   std::uint64_t overlays_cleared() const { return overlays_cleared_; }
   /// Changes whenever the NF is recomputed (goal, replan, refresh): for loggers.
@@ -103,6 +106,7 @@ class GlobalPlanner {
   std::uint64_t failed_replans_ = 0;
   bool overlay_active_ = false;
   int overlay_age_ = 0;  // cycles since the overlay was last computed
+  std::uint64_t overlay_checks_ = 0;
   std::uint64_t overlay_refreshes_ = 0;
   std::uint64_t overlays_cleared_ = 0;
   std::uint64_t nf_version_ = 0;

@@ -38,6 +38,11 @@ class NavigationFunction {
   /// Real-time safe, bounded as compute().
   bool compute(const Eigen::Vector2d& goal_map, const estimation::LocalCostmap& overlay);
 
+  /// True if a cell the last compute's overlay blocked lies inside `now`'s window and
+  /// does not block there any more (part of what the overlay saw has cleared). False
+  /// after a compute without overlay. One lookup per NF cell of the window, stopping
+  /// at the first. Real-time safe.
+  bool overlay_stale(const estimation::LocalCostmap& now) const;
   /// NF value of a cell (m, with clearance cost); +inf if unreachable or outside. Real-time safe.
   double value(int cx, int cy) const {
     if (!grid_.geometry().contains(cx, cy)) return kInf;
@@ -87,7 +92,8 @@ class NavigationFunction {
   };
 
   bool run(const Eigen::Vector2d& goal_map);
-  void mark_overlay(const estimation::LocalCostmap& overlay, bool set);
+  void mark_overlay(const estimation::LocalCostmap& overlay);
+  void clear_overlay();  // every overlay mark of the last compute
   void link(std::int32_t n, std::int32_t bucket_sentinel);
   void unlink(std::int32_t n);
   double val(std::int32_t i) const { return cells_[static_cast<std::size_t>(i)].value; }
