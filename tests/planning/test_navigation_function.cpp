@@ -307,9 +307,19 @@ TEST(NavigationFunction, OverlayBlocksCostmapCellsForOneCompute) {
     const std::uint8_t cost = cm.cost_at(path[i].x(), path[i].y());
     EXPECT_TRUE(cost != estimation::kCostLethal && cost != estimation::kCostInscribed) << "point " << i;
   }
+  // Stale once part of it clears in a later costmap; not while it stands.
+  EXPECT_FALSE(nf.overlay_stale(cm));
+  auto narrower = test::make_costmap({5.0, 1.6}, 4.0);
+  test::add_lethal_rect(narrower, 4.9, 0.0, 5.1, 1.6);
+  test::finalise(narrower, 0.3);
+  EXPECT_TRUE(nf.overlay_stale(narrower));
+  EXPECT_TRUE(nf.overlay_stale(test::make_costmap({5.0, 1.6}, 4.0)));
+  EXPECT_FALSE(nf.overlay_stale(test::make_costmap({-5.0, 1.6}, 4.0)));  // window elsewhere: nothing to tell
   // The overlay does not persist.
   ASSERT_TRUE(nf.compute(goal));
   EXPECT_NEAR(nf.value_at(start), free_value, 1e-12);
+  EXPECT_EQ(nf.overlay_cells(), 0u);
+  EXPECT_FALSE(nf.overlay_stale(test::make_costmap({5.0, 1.6}, 4.0)));
 }
 
 }  // namespace
