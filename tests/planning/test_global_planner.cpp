@@ -12,6 +12,22 @@ namespace {
 class GlobalPlannerTest : public ::testing::Test {
  protected:
   GlobalPlannerTest() : map_(test::corridor_map(20.0, 3.0, 0.05, 0.1)) {}
+  /// The 8 m window around X with a lethal disc of 0.3 m at `centre` (a person standing).
+  static estimation::LocalCostmap blob(const Pose2& X, const Eigen::Vector2d& centre) {
+    auto cm = test::make_costmap(X.translation(), 8.0);
+    test::add_lethal_disc(cm, centre, 0.3);
+    test::finalise(cm, 0.3);
+    return cm;
+  }
+  /// A planner on the corridor, goal at its far end, with these replan settings.
+  GlobalPlanner planner(int blocked_cycles, int refresh_cycles) const {
+    GlobalPlannerConfig cfg;
+    cfg.blocked_cycles_to_replan = blocked_cycles;
+    cfg.overlay_refresh_cycles = refresh_cycles;
+    GlobalPlanner gp(map_, cfg);
+    EXPECT_TRUE(gp.set_goal({19.0, 1.6}));
+    return gp;
+  }
   OccupancyGrid map_;
 };
 
@@ -115,15 +131,9 @@ TEST_F(GlobalPlannerTest, ReplansAfterNBlockedCyclesNotBefore) {
 TEST_F(GlobalPlannerTest, OverlayIsDroppedOnceWhatBlockedThePathHasGone) {
   // A person stood on the path long enough for a replan, then walked away: the
   // overlay must not keep fencing off where they stood.
-  GlobalPlannerConfig cfg;
-  cfg.blocked_cycles_to_replan = 2;
-  cfg.overlay_refresh_cycles = 4;
-  GlobalPlanner gp(map_, cfg);
-  ASSERT_TRUE(gp.set_goal({19.0, 1.6}));
+  GlobalPlanner gp = planner(2, 4);
   const Pose2 X{2.0, 1.6, 0.0};
-  auto blocked = test::make_costmap(X.translation(), 8.0);
-  test::add_lethal_disc(blocked, {4.0, 1.6}, 0.3);
-  test::finalise(blocked, 0.3);
+  const auto blocked = blob(X, {4.0, 1.6});
   const auto clear = test::make_costmap(X.translation(), 8.0);
   EXPECT_FALSE(gp.update(X, blocked).replanned);
   ASSERT_TRUE(gp.update(X, blocked).replanned);
@@ -153,18 +163,9 @@ TEST_F(GlobalPlannerTest, OverlayIsDroppedOnceWhatBlockedThePathHasGone) {
 TEST_F(GlobalPlannerTest, OverlayIsRecomputedWhileTheBlockageStays) {
   // Still there at the check but moved 0.6 m: where it was has cleared, so the overlay
   // is recomputed from the current costmap (the static path is still blocked).
-  GlobalPlannerConfig cfg;
-  cfg.blocked_cycles_to_replan = 5;  // no ordinary replan within the 3 cycles
-  cfg.overlay_refresh_cycles = 3;
-  GlobalPlanner gp(map_, cfg);
-  ASSERT_TRUE(gp.set_goal({19.0, 1.6}));
+  GlobalPlanner gp = planner(5, 3);  // no ordinary replan within the 3 cycles
   const Pose2 X{2.0, 1.6, 0.0};
-  auto first = test::make_costmap(X.translation(), 8.0);
-  test::add_lethal_disc(first, {4.0, 1.6}, 0.3);
-  test::finalise(first, 0.3);
-  auto moved = test::make_costmap(X.translation(), 8.0);
-  test::add_lethal_disc(moved, {4.6, 1.6}, 0.3);
-  test::finalise(moved, 0.3);
+  const auto first = blob(X, {4.0, 1.6}), moved = blob(X, {4.6, 1.6});
   for (int i = 0; i < 4; ++i) ASSERT_FALSE(gp.update(X, first).replanned);
   ASSERT_TRUE(gp.update(X, first).replanned);
   EXPECT_FALSE(gp.update(X, moved).refreshed);
@@ -183,15 +184,9 @@ TEST_F(GlobalPlannerTest, OverlayIsRecomputedWhileTheBlockageStays) {
 
 TEST_F(GlobalPlannerTest, LastingBlockageIsCheckedButNotRecomputed) {
   // Still there, unchanged: each check is one pass over the costmap, no wavefront.
-  GlobalPlannerConfig cfg;
-  cfg.blocked_cycles_to_replan = 1;
-  cfg.overlay_refresh_cycles = 2;
-  GlobalPlanner gp(map_, cfg);
-  ASSERT_TRUE(gp.set_goal({19.0, 1.6}));
+  GlobalPlanner gp = planner(1, 2);
   const Pose2 X{2.0, 1.6, 0.0};
-  auto blocked = test::make_costmap(X.translation(), 8.0);
-  test::add_lethal_disc(blocked, {4.0, 1.6}, 0.3);
-  test::finalise(blocked, 0.3);
+  const auto blocked = blob(X, {4.0, 1.6});
   ASSERT_TRUE(gp.update(X, blocked).replanned);
   const std::uint64_t version = gp.nf_version();
   for (int i = 0; i < 10; ++i) {
@@ -211,16 +206,9 @@ TEST_F(GlobalPlannerTest, LastingBlockageIsCheckedButNotRecomputed) {
 }
 
 TEST_F(GlobalPlannerTest, OverlayRefreshOffKeepsTheOverlay) {
-  GlobalPlannerConfig cfg;
-  cfg.blocked_cycles_to_replan = 1;
-  cfg.overlay_refresh_cycles = 0;
-  GlobalPlanner gp(map_, cfg);
-  ASSERT_TRUE(gp.set_goal({19.0, 1.6}));
+  GlobalPlanner gp = planner(1, 0);
   const Pose2 X{2.0, 1.6, 0.0};
-  auto blocked = test::make_costmap(X.translation(), 8.0);
-  test::add_lethal_disc(blocked, {4.0, 1.6}, 0.3);
-  test::finalise(blocked, 0.3);
-  ASSERT_TRUE(gp.update(X, blocked).replanned);
+  ASSERT_TRUE(gp.update(X, blob(X, {4.0, 1.6})).replanned);
   const auto clear = test::make_costmap(X.translation(), 8.0);
   for (int i = 0; i < 50; ++i) EXPECT_FALSE(gp.update(X, clear).refreshed);
   EXPECT_TRUE(gp.overlay_active());
