@@ -43,7 +43,6 @@ bool GlobalPlanner::set_goal(const Eigen::Vector2d& goal_map) {
   replan_after_ = cfg_.blocked_cycles_to_replan;
   path_len_ = 0;
   goal_ = goal_map;
-  overlay_active_ = false;
   ++nf_version_;
   has_goal_ = nf_.compute(goal_map);
   return has_goal_;
@@ -51,7 +50,6 @@ bool GlobalPlanner::set_goal(const Eigen::Vector2d& goal_map) {
 
 void GlobalPlanner::clear_goal() {
   has_goal_ = false;
-  overlay_active_ = false;
   blocked_cycles_ = 0;
   path_len_ = 0;
 }
@@ -105,20 +103,17 @@ Eigen::Vector2d GlobalPlanner::select_local_goal(const estimation::LocalCostmap&
 bool GlobalPlanner::replan_with(const Eigen::Vector2d& p, const estimation::LocalCostmap& costmap) {
   ++nf_version_;
   overlay_age_ = 0;
-  overlay_active_ = nf_.compute(goal_, costmap) && extract(p) > 0;
-  if (!overlay_active_) {
-    ++failed_replans_;
-    nf_.compute(goal_);
-    extract(p);
-  }
-  return overlay_active_;
+  if (nf_.compute(goal_, costmap) && extract(p) > 0) return true;
+  ++failed_replans_;
+  nf_.compute(goal_);
+  extract(p);
+  return false;
 }
 
 void GlobalPlanner::refresh_overlay(const Eigen::Vector2d& p, const estimation::LocalCostmap& costmap) {
   // The static NF first: if its path is free now, what the overlay fenced off has gone.
   ++overlay_refreshes_;
   ++nf_version_;
-  overlay_active_ = false;
   nf_.compute(goal_);
   if (extract(p) > 0 && !path_blocked(p, costmap)) {
     ++overlays_cleared_;
@@ -157,7 +152,7 @@ GlobalPlanner::Status GlobalPlanner::update(const Pose2& X_map_base, const estim
       replan_after_ = std::min(2 * replan_after_, 16 * cfg_.blocked_cycles_to_replan);
     }
     st.path_blocked = path_len_ > 0 && path_blocked(p, costmap);
-  } else if (overlay_active_ && cfg_.overlay_refresh_cycles > 0 && ++overlay_age_ >= cfg_.overlay_refresh_cycles) {
+  } else if (overlay_active() && cfg_.overlay_refresh_cycles > 0 && ++overlay_age_ >= cfg_.overlay_refresh_cycles) {
     // Only when part of what the overlay blocked has cleared: a lasting blockage costs
     // one pass over the costmap per check, not two wavefronts.
     overlay_age_ = 0;

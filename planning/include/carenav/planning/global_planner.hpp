@@ -21,8 +21,9 @@ struct GlobalPlannerConfig {
   double blocked_check_distance = 3.0;  ///< m along the path from the robot that is checked for blockage
   int max_path_points = 20000;       ///< capacity of the path buffer (points ≈ cells)
   /// Cycles an overlay NF is kept before it is checked against the current costmap
-  /// (0: never); recomputed only if part of what it blocked has cleared. What blocked the path is often a person, gone a second later; a kept
-  /// overlay would fence in the place where they stood for good.
+  /// (0: never); recomputed only if part of what it blocked has cleared. What blocked
+  /// the path is often a person, gone a second later; a kept overlay would fence off
+  /// the place where they stood for good.
   int overlay_refresh_cycles = 10;
 
   void validate(Validator& v) const;
@@ -76,8 +77,9 @@ class GlobalPlanner {
   /// Overlay replans that left the robot without a path (static NF restored).
   std::uint64_t failed_replans() const { return failed_replans_; }
   const GlobalPlannerConfig& config() const { return cfg_; }
-  /// The NF includes a costmap overlay (a replan that succeeded, not yet cleared).
-  bool overlay_active() const { return overlay_active_; }
+  /// The NF includes a costmap overlay (a replan that succeeded and blocked something,
+  /// not yet cleared).
+  bool overlay_active() const { return nf_.overlay_cells() > 0; }
   /// Overlay checks (every overlay_refresh_cycles), the recomputes they led to (part of
   /// the overlay had cleared), and those that restored the static NF.
   std::uint64_t overlay_checks() const { return overlay_checks_; }
@@ -104,7 +106,6 @@ class GlobalPlanner {
   int replan_after_ = 1;  // blocked cycles needed for the next replan (backs off after failures)
   std::uint64_t replans_ = 0;
   std::uint64_t failed_replans_ = 0;
-  bool overlay_active_ = false;
   int overlay_age_ = 0;  // cycles since the overlay was last computed
   std::uint64_t overlay_checks_ = 0;
   std::uint64_t overlay_refreshes_ = 0;

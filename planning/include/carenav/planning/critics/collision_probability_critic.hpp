@@ -6,11 +6,11 @@
 //   trajectory  risk = 1 − Π_k (1 − P_k) · (1 − P_beyond)
 //   step        risk = min(1, Σ_k γ^k P_k + γ^N P_beyond)
 // where P_beyond is the probability at the earliest later contact (unexplored times,
-// switchable). With until_goal, a candidate that reaches the goal counts its steps
-// up to arrival only (the robot stops there). reject() removes candidates whose risk exceeds reject_above; when every
-// candidate does, the safety rule keeps one of the least risky (the slowest within
-// fallback_margin of the minimum: it slows or stops the robot) and reports it
-// (safety_fallback(), PlanStatus::MinRisk).
+// switchable); with until_goal, a candidate that reaches the goal counts its steps up
+// to arrival only (the robot stops there). reject() removes candidates whose risk
+// exceeds reject_above; when every candidate does, the safety rule keeps one of the
+// least risky (the slowest within fallback_margin of the minimum: it slows or stops
+// the robot) and reports it (safety_fallback(), PlanStatus::MinRisk).
 #include <cstdint>
 #include <span>
 #include <string>
