@@ -28,8 +28,12 @@ void read_people_tracker_config(const YAML::Node& node, const std::string& key_p
   m.get("classified_leg_birth_weight", t.classified_leg_birth_weight);
   m.get("classified_legs_update", t.classified_legs_update);
   m.get("confirm_distance", t.confirm_distance);
+  m.get("confirm_leg_distance", t.confirm_leg_distance);
   m.get("grid_track_radius", t.grid_track_radius);
   m.get("grid_skip_legs", t.grid_skip_legs);
+  m.get("free_cluster_fraction", t.free_cluster_fraction);
+  m.get("free_cluster_birth_weight", t.free_cluster_birth_weight);
+  m.get("free_cluster_clutter_scale", t.free_cluster_clutter_scale);
   {
     detail::YamlMap l = m.child("legs");
     auto& c = t.legs;
@@ -88,6 +92,7 @@ void read_people_tracker_config(const YAML::Node& node, const std::string& key_p
     k.get("centre_offset", c.centre_offset);
     k.get("sigma", c.sigma);
     k.get("max_clusters", c.max_clusters);
+    k.get("free_log_odds", c.free_log_odds);
     k.finish();
   }
   {

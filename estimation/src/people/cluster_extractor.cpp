@@ -23,6 +23,7 @@ void ClusterConfig::validate(Validator& v) const {
   v.check(std::isfinite(centre_offset) && centre_offset >= 0.0 && centre_offset < 0.5, "centre_offset",
           centre_offset, "must be in [0, 0.5)");
   v.check(std::isfinite(sigma) && sigma > 0.0, "sigma", sigma, "must be > 0");
+  v.check(std::isfinite(free_log_odds) && free_log_odds > 0.0, "free_log_odds", free_log_odds, "must be > 0");
   v.check(max_clusters >= 1 && max_clusters <= 65536, "max_clusters", max_clusters, "must be in [1, 65536]");
 }
 
@@ -32,7 +33,8 @@ ClusterExtractor::ClusterExtractor(const ClusterConfig& config, std::size_t max_
       members_(max_beams),
       clusters_(static_cast<std::size_t>(config.max_clusters)) {}
 
-void ClusterExtractor::close(const ScanPoints& pts, std::uint32_t first, std::uint32_t last, std::uint32_t n) {
+void ClusterExtractor::close(const ScanPoints& pts, std::uint32_t first, std::uint32_t last, std::uint32_t n,
+                             const OnlineStaticGrid* grid) {
   if (n == 0) return;
   const auto& a = pts[first];
   const auto& b = pts[last];
@@ -47,9 +49,11 @@ void ClusterExtractor::close(const ScanPoints& pts, std::uint32_t first, std::ui
     return;
   }
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  std::uint32_t free = 0;
   for (std::uint32_t k = 0; k < n; ++k) {
     const auto& p = pts[members_[k]];
     mean += Eigen::Vector2d(p.fx, p.fy);
+    if (grid != nullptr && grid->is_free(p.fx, p.fy, config_.free_log_odds)) ++free;
   }
   mean /= static_cast<double>(n);
   Eigen::Matrix2d spread = Eigen::Matrix2d::Zero();
@@ -70,6 +74,7 @@ void ClusterExtractor::close(const ScanPoints& pts, std::uint32_t first, std::ui
   c.last_beam = last;
   c.points = n;
   c.width = width;
+  c.free_fraction = static_cast<double>(free) / static_cast<double>(n);
   ++stats_.clusters;
 }
 
@@ -100,7 +105,7 @@ std::span<const Cluster> ClusterExtractor::extract(const ScanPoints& pts, const 
       const auto& p = pts[last];
       const double dx = b.fx - p.fx, dy = b.fy - p.fy;
       if (dx * dx + dy * dy > tol2) {
-        close(pts, first, last, n);
+        close(pts, first, last, n, use_map ? nullptr : grid);
         n = 0;
       }
     }
@@ -108,7 +113,7 @@ std::span<const Cluster> ClusterExtractor::extract(const ScanPoints& pts, const 
     members_[n++] = idx;
     last = idx;
   }
-  close(pts, first, last, n);
+  close(pts, first, last, n, use_map ? nullptr : grid);
   return clusters();
 }
 

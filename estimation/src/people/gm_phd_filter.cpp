@@ -220,7 +220,10 @@ void GmPhdFilter::update(std::span<const Measurement> measurements, std::span<co
     }
   }
   for (std::size_t q = J; q < k; ++q) {
-    work_[q].w /= config_.clutter_intensity + meas_sum_[static_cast<std::size_t>(work_meas_[q])];
+    const auto j = static_cast<std::size_t>(work_meas_[q]);
+    const double s = measurements[j].clutter_scale;
+    const double kappa = config_.clutter_intensity * (std::isfinite(s) && s > 0.0 ? s : 1.0);
+    work_[q].w /= kappa + meas_sum_[j];
   }
   for (std::size_t b = 0; b < nb; ++b) {
     work_[k] = births_[b];

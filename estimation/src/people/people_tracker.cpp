@@ -72,8 +72,18 @@ void PeopleTrackerConfig::validate(Validator& v) const {
   v.check(std::isfinite(classified_leg_birth_weight) && classified_leg_birth_weight > phd.prune_threshold &&
               classified_leg_birth_weight <= 1.0,
           "classified_leg_birth_weight", classified_leg_birth_weight, "must be in (phd.prune_threshold, 1]");
+  v.check(std::isfinite(free_cluster_fraction) && free_cluster_fraction >= 0.0 &&
+              free_cluster_fraction <= 1.0,
+          "free_cluster_fraction", free_cluster_fraction, "must be in [0, 1] (0: off)");
+  v.check(std::isfinite(free_cluster_clutter_scale) && free_cluster_clutter_scale > 0.0,
+          "free_cluster_clutter_scale", free_cluster_clutter_scale, "must be > 0 (1: as elsewhere)");
+  v.check(std::isfinite(free_cluster_birth_weight) && free_cluster_birth_weight > phd.prune_threshold &&
+              free_cluster_birth_weight <= 1.0,
+          "free_cluster_birth_weight", free_cluster_birth_weight, "must be in (phd.prune_threshold, 1]");
   v.check(std::isfinite(confirm_distance) && confirm_distance >= 0.0, "confirm_distance", confirm_distance,
           "must be >= 0 (0: no confirmation)");
+  v.check(std::isfinite(confirm_leg_distance) && confirm_leg_distance >= 0.0, "confirm_leg_distance",
+          confirm_leg_distance, "must be >= 0 (0: off)");
   v.check(std::isfinite(grid_track_radius) && grid_track_radius >= 0.0, "grid_track_radius", grid_track_radius,
           "must be >= 0 (0: off)");
   v.nested("legs", legs);
@@ -93,8 +103,8 @@ PeopleTracker::PeopleTracker(const PeopleTrackerConfig& config)
       phd_(config.phd),
       nn_(config.nn),
       measurements_(static_cast<std::size_t>(std::max(config.phd.max_measurements, config.legs.max_detections))),
-      births_(static_cast<std::size_t>(config.legs.max_detections)),
-      birth_weights_(static_cast<std::size_t>(config.legs.max_detections)),
+      births_(static_cast<std::size_t>(config.legs.max_detections + config.clusters.max_clusters)),
+      birth_weights_(births_.size()),
       no_hit_(static_cast<std::size_t>(config.beams), 0),
       p_detect_(static_cast<std::size_t>(config.phd.max_components)),
       tracks_(static_cast<std::size_t>(std::max(config.phd.max_components, config.nn.max_tracks))),
@@ -170,9 +180,15 @@ std::span<const std::uint8_t> PeopleTracker::people_beams(std::span<const LegDet
   return {no_hit_.data(), no_hit_.size()};
 }
 
-void PeopleTracker::publish(std::span<const PersonTrack> in) {
+void PeopleTracker::publish(std::span<const PersonTrack> in, std::span<const LegDetection> legs) {
   track_count_ = 0;
   const double d2 = config_.confirm_distance * config_.confirm_distance;
+  const double l2 = config_.confirm_leg_distance * config_.confirm_leg_distance;
+  auto leg_near = [&](const Eigen::Vector2d& p) {
+    for (const LegDetection& d : legs)
+      if ((d.m.z - p).squaredNorm() <= l2) return true;
+    return false;
+  };
   std::size_t next = 0;
   for (const PersonTrack& t : in) {
     if (!finite_track(t)) {
@@ -188,7 +204,7 @@ void PeopleTracker::publish(std::span<const PersonTrack> in) {
           break;
         }
       }
-      c.confirmed = c.confirmed || (t.p - c.origin).squaredNorm() >= d2;
+      c.confirmed = c.confirmed || (t.p - c.origin).squaredNorm() >= d2 || (l2 > 0.0 && leg_near(t.p));
       candidates_next_[next++] = c;
       if (!c.confirmed) {
         ++stats_.tracks_unconfirmed;
@@ -232,7 +248,7 @@ std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const 
     for (const LegDetection& d : legs)
       if (!on_grid(d)) measurements_[n++] = d.m;
     if (grid_legs) grid_.integrate(points_, t, no_hit);
-    publish(nn_.step(dt, {measurements_.data(), n}));
+    publish(nn_.step(dt, {measurements_.data(), n}), legs);
     return tracks();
   }
 
@@ -252,9 +268,17 @@ std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const 
     const OnlineStaticGrid* grid = config_.use_online_static_grid && !map_.has_map() ? &grid_ : nullptr;
     const auto cl = clusters_.extract(points_, &map_, grid);
     if (grid != nullptr) grid_.integrate(points_, t, no_hit);
+    const double free_min = grid != nullptr ? config_.free_cluster_fraction : 0.0;
     for (const Cluster& c : cl) {
-      if (nz >= measurements_.size()) break;
-      measurements_[nz++] = c.m;
+      const bool in_free = free_min > 0.0 && c.free_fraction >= free_min;
+      if (in_free) ++stats_.free_clusters;
+      if (in_free && nb < births_.size()) {
+        birth_weights_[nb] = config_.free_cluster_birth_weight;
+        births_[nb++] = c.m;
+      }
+      if (nz >= measurements_.size()) continue;
+      measurements_[nz] = c.m;
+      measurements_[nz++].clutter_scale = in_free ? config_.free_cluster_clutter_scale : 1.0;
     }
     if (config_.classified_legs_update) {
       for (const LegDetection& d : legs) {
@@ -269,7 +293,7 @@ std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const 
   detection_probabilities(points_);
   phd_.update({measurements_.data(), nz}, {births_.data(), nb},
               {p_detect_.data(), std::min(p_detect_.size(), phd_.components().size())}, {birth_weights_.data(), nb});
-  publish(phd_.extract());
+  publish(phd_.extract(), legs);
   return tracks();
 }
 

@@ -109,6 +109,10 @@ bool OnlineStaticGrid::is_static(double fx, double fy) const {
   return false;
 }
 
+bool OnlineStaticGrid::is_free(double fx, double fy, double threshold) const {
+  return started_ && log_odds(fx, fy) <= -threshold;
+}
+
 void OnlineStaticGrid::recentre(double fx, double fy) {
   const double half = 0.5 * geometry_.size_x();
   const double ox = std::floor((fx - half) / geometry_.resolution) * geometry_.resolution;

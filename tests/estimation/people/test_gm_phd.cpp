@@ -125,6 +125,31 @@ TEST(GmPhd, BirthWeightsPerCandidate) {
   for (const auto& c : g.components()) EXPECT_NEAR(c.w, PhdConfig{}.birth_weight, 1e-12);
 }
 
+// A measurement's clutter_scale is κ(z)/κ: where clutter is unlikely the same
+// evidence weighs more. Unusable scales fall back to 1.
+TEST(GmPhd, ClutterScalePerMeasurement) {
+  auto updated_weight = [](double scale) {
+    PhdConfig c;
+    c.clutter_intensity = 1.0;
+    GmPhdFilter f(c);
+    f.update({}, std::vector<Measurement>{meas({1.0, 0.0})}, {}, std::vector<double>{0.3});
+    f.predict(kDt);
+    Measurement z = meas({1.02, 0.0});
+    z.clutter_scale = scale;
+    f.update(std::vector<Measurement>{z}, {});
+    double w = 0.0;
+    for (const auto& comp : f.components()) w += comp.w;
+    return w;
+  };
+  const double w1 = updated_weight(1.0), w01 = updated_weight(0.1), w001 = updated_weight(0.01);
+  EXPECT_GT(w01, w1 + 0.1);
+  EXPECT_GT(w001, w01);
+  EXPECT_LT(w001, 1.0 + 0.3 * (1.0 - PhdConfig{}.p_detect) + 1e-9);  // one detected copy <= 1, plus the missed
+  for (const double bad : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN(),
+                           std::numeric_limits<double>::infinity()})
+    EXPECT_DOUBLE_EQ(updated_weight(bad), w1) << bad;
+}
+
 TEST(GmPhd, TwoPeopleCrossingKeepTheirLabels) {
   Sim sim;
   // Paths cross at (5, 0) at right angles, 0.4 s apart.

@@ -1,5 +1,6 @@
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -178,9 +179,13 @@ TEST(PeopleTracker, ConfirmDistanceWithholdsTracksThatNeverMoved) {
   w.room.discs.push_back({{2.0, -3.1}, 0.03});
   w.room.discs.push_back({{2.0, -2.9}, 0.03});
   const Eigen::Vector2d chair(2.0, -3.0);
-  for (const double cd : {0.0, 0.5}) {
+  // {confirm_distance, confirm_leg_distance}: with the legs rule a leg pair that
+  // stands still (a standing person, or this chair) is reported again.
+  for (const auto& [cd, cl] : {std::pair{0.0, 0.0}, std::pair{0.5, 0.0}, std::pair{0.5, 0.3}}) {
+    SCOPED_TRACE(cl);
     PeopleTrackerConfig c = config(TrackerMode::kNnKalman);
     c.confirm_distance = cd;
+    c.confirm_leg_distance = cl;
     PeopleTracker tr(c);
     LaserScan scan = carenav::testing::make_scan(kBeams, kFov);
     std::vector<PersonTrack> last;
@@ -195,9 +200,9 @@ TEST(PeopleTracker, ConfirmDistanceWithholdsTracksThatNeverMoved) {
       for (std::size_t i = 0; i < w.people.size(); ++i)
         walker = walker || (t.p - w.at(i, 59 * to_seconds(kPeriod))).norm() < 0.35;
     }
-    EXPECT_EQ(at_chair, cd == 0.0) << "confirm_distance " << cd;
+    EXPECT_EQ(at_chair, cd == 0.0 || cl > 0.0) << "confirm_distance " << cd;
     EXPECT_TRUE(walker) << "confirm_distance " << cd;
-    EXPECT_EQ(tr.stats().tracks_unconfirmed > 0, cd > 0.0);
+    EXPECT_EQ(tr.stats().tracks_unconfirmed > 0, cd > 0.0 && cl == 0.0);
   }
   PeopleTrackerConfig bad = config(TrackerMode::kNnKalman);
   bad.confirm_distance = -1.0;
@@ -208,6 +213,19 @@ TEST(PeopleTracker, ConfirmDistanceWithholdsTracksThatNeverMoved) {
   bad = config(TrackerMode::kNnKalman);
   bad.single_leg_birth_weight = 0.0;
   EXPECT_THROW(PeopleTracker{bad}, ConfigError);
+  // The free-space and leg-confirmation keys name themselves.
+  auto key_of = [](auto set) {
+    PeopleTrackerConfig k = config(TrackerMode::kPhdLegsClusters);
+    set(k);
+    Validator v;
+    k.validate(v);
+    return v.issues().size() == 1 ? v.issues()[0].key : std::string("?");
+  };
+  EXPECT_EQ(key_of([](auto& k) { k.confirm_leg_distance = -0.1; }), "confirm_leg_distance");
+  EXPECT_EQ(key_of([](auto& k) { k.free_cluster_fraction = 1.5; }), "free_cluster_fraction");
+  EXPECT_EQ(key_of([](auto& k) { k.free_cluster_birth_weight = 0.0; }), "free_cluster_birth_weight");
+  EXPECT_EQ(key_of([](auto& k) { k.free_cluster_clutter_scale = 0.0; }), "free_cluster_clutter_scale");
+  EXPECT_EQ(key_of([](auto& k) { k.clusters.free_log_odds = -1.0; }), "clusters.free_log_odds");
 }
 
 TEST(PeopleTracker, RejectsBadScansWithAReasonAndNeverEmitsNan) {
@@ -276,6 +294,58 @@ TEST(PeopleTracker, ConfigValidationNamesTheKey) {
   EXPECT_FALSE(parse_tracker_mode("kalman", m));
 }
 
+// Free-space evidence: the laser stands in a room it has seen for a second. A
+// walker too narrow for every leg pattern (one disc, 0.14 m: legs together, or one
+// leg hiding the other) then walks through space the beams had passed through.
+// With births from legs only it is never tracked; with free_cluster_fraction it
+// is. A disc that appears beyond raytrace_range (cells never seen through) has
+// free_fraction 0 and gives no birth.
+TEST(PeopleTracker, FreeSpaceClustersGiveBirthsWhereBeamsHadPassed) {
+  Scene room;
+  room.add_box(-3.0, -6.0, 14.0, 6.0);
+  const Eigen::Vector2d start(3.0, -2.0), v(0.0, 1.0);  // crosses in front of the laser at 1 m/s
+  const Eigen::Vector2d far_disc(10.0, 2.0);           // 10 m: beyond raytrace_range (8 m)
+  auto scene = [&](int k) {
+    Scene s = room;
+    if (k >= 15) {
+      s.discs.push_back({start + v * ((k - 15) * to_seconds(kPeriod)), 0.07});
+      s.discs.push_back({far_disc, 0.07});
+    }
+    return s;
+  };
+  for (const double fraction : {0.0, 0.5}) {
+    SCOPED_TRACE(fraction);
+    PeopleTrackerConfig c = config(TrackerMode::kPhdLegsClusters);
+    c.laser_x = 0.0;
+    c.free_cluster_fraction = fraction;
+    c.free_cluster_birth_weight = 0.2;
+    c.free_cluster_clutter_scale = 0.1;
+    PeopleTracker tr(c);
+    LaserScan scan = carenav::testing::make_scan(kBeams, kFov);
+    bool walker = false, far = false;
+    double walker_free = 0.0, far_free = 1.0;
+    for (int k = 0; k < 45; ++k) {
+      carenav::testing::cast(scene(k), {}, scan);
+      const auto out = tr.update(scan, {}, k * kPeriod);
+      const Eigen::Vector2d p = start + v * ((k - 15) * to_seconds(kPeriod));
+      for (const auto& cl : tr.clusters()) {
+        if (k == 16 && (cl.m.z - p).norm() < 0.3) walker_free = cl.free_fraction;
+        if (k == 16 && (cl.m.z - far_disc).norm() < 0.3) far_free = cl.free_fraction;
+      }
+      if (k < 35) continue;
+      for (const auto& t : out) {
+        walker = walker || (t.p - p).norm() < 0.3;
+        far = far || (t.p - far_disc).norm() < 0.5;
+      }
+    }
+    EXPECT_GT(walker_free, 0.99) << "the walker's first points lie on seen-through cells";
+    EXPECT_LT(far_free, 1e-9) << "cells never seen through are unknown, not free";
+    EXPECT_EQ(walker, fraction > 0.0);
+    EXPECT_FALSE(far);
+    EXPECT_EQ(tr.stats().free_clusters > 0, fraction > 0.0);
+  }
+}
+
 // Zero heap allocations per scan after the first update, in every mode.
 void expect_no_allocation(TrackerMode mode, bool with_map, bool legs_off_static_grid = false, bool tune = false) {
   const World w;
@@ -287,6 +357,9 @@ void expect_no_allocation(TrackerMode mode, bool with_map, bool legs_off_static_
     c.grid_track_radius = 0.4;
     c.grid_skip_legs = true;
     c.phd.velocity_decay_time = 1.0;
+    c.free_cluster_fraction = 0.5;
+    c.free_cluster_clutter_scale = 0.1;
+    c.confirm_leg_distance = 0.3;
   }
   PeopleTracker tr(c);
   if (with_map) tr.set_map(carenav::testing::wall_map(w.room, -4.0, -6.0, 13.0, 6.0));

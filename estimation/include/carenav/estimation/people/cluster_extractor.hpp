@@ -29,6 +29,7 @@ struct ClusterConfig {
   double centre_offset = 0.08;  ///< m, pushed away from the laser: visible surface to body centre
   double sigma = 0.10;          ///< m, centre standard deviation added to a quarter of the points' spread
   int max_clusters = 256;       ///< per scan; more are dropped and counted
+  double free_log_odds = 0.2;   ///< a cell at or below -this log-odds is free (free_fraction)
 
   void validate(Validator& v) const;
 };
@@ -45,6 +46,9 @@ struct Cluster {
   Measurement m;
   std::uint32_t first_beam = 0, last_beam = 0, points = 0;
   double width = 0.0;  ///< m
+  /// Share of the points in cells the online grid holds as free (seen through by
+  /// earlier scans): evidence of motion. 0 without an online grid.
+  double free_fraction = 0.0;
 };
 
 class ClusterExtractor {
@@ -62,7 +66,8 @@ class ClusterExtractor {
   const ClusterStats& stats() const { return stats_; }
 
  private:
-  void close(const ScanPoints& pts, std::uint32_t first, std::uint32_t last, std::uint32_t n);
+  void close(const ScanPoints& pts, std::uint32_t first, std::uint32_t last, std::uint32_t n,
+             const OnlineStaticGrid* grid);
 
   ClusterConfig config_;
   std::vector<std::uint8_t> static_;

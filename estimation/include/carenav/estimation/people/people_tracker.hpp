@@ -71,6 +71,11 @@ struct PeopleTrackerConfig {
   /// person. 0: every track is reported at once. A person who never walks is
   /// then not reported: use only where people are expected to move.
   double confirm_distance = 0.0;
+  /// m: with confirm_distance, a track is also confirmed when a leg detection of
+  /// the current scan lies this close to it: standing people show legs, while
+  /// static clutter that never moves and never looks like legs is never reported.
+  /// 0: off (travel alone confirms).
+  double confirm_leg_distance = 0.0;
   /// The online static grid must not learn people who stand still (else their
   /// returns are removed as structure and their tracks starve). Beams within
   /// grid_track_radius (m) of a reported track of the previous scan add no hit
@@ -78,6 +83,17 @@ struct PeopleTrackerConfig {
   /// either (leg_tracker maps only its non-leg clusters). Both default off.
   double grid_track_radius = 0.0;
   bool grid_skip_legs = false;
+  /// Free-space evidence (phd_legs_clusters without a registered map): a cluster
+  /// at least free_cluster_fraction of whose points lie where earlier scans saw
+  /// free space (the online grid's cells seen through) is something that moved
+  /// in. It may give a birth like a leg detection (free_cluster_birth_weight), and
+  /// the clutter intensity at it is clutter_intensity × free_cluster_clutter_scale:
+  /// the scene's clutter is structure, which lies in unknown or occupied cells,
+  /// not in free ones. Walkers who show no leg pattern (one leg, or both legs
+  /// together, at range) are then found and kept. 0: off.
+  double free_cluster_fraction = 0.0;
+  double free_cluster_birth_weight = 0.05;
+  double free_cluster_clutter_scale = 1.0;
   LegDetectorConfig legs;
   ClusterConfig clusters;
   OnlineStaticGridConfig static_grid;
@@ -97,6 +113,7 @@ struct PeopleTrackerStats {
   BeamCounts beams;                        ///< over all accepted scans
   std::uint64_t non_finite_tracks_dropped = 0;
   std::uint64_t tracks_unconfirmed = 0;    ///< track-scans withheld by confirm_distance
+  std::uint64_t free_clusters = 0;         ///< clusters in free space (free_cluster_fraction)
   ScanReject last_reject = ScanReject::kNone;
 };
 
@@ -134,7 +151,7 @@ class PeopleTracker {
  private:
   ScanReject check(const LaserScan& scan, const Pose2& X, TimeNs t) const;
   void detection_probabilities(const ScanPoints& pts);
-  void publish(std::span<const PersonTrack> in);
+  void publish(std::span<const PersonTrack> in, std::span<const LegDetection> legs);
   std::span<const std::uint8_t> people_beams(std::span<const LegDetection> legs);
 
   PeopleTrackerConfig config_;

@@ -20,6 +20,9 @@ namespace carenav::estimation::people {
 struct Measurement {
   Eigen::Vector2d z = Eigen::Vector2d::Zero();               ///< m
   Eigen::Matrix2d R = Eigen::Matrix2d::Identity() * 0.01;  ///< m²
+  /// Multiplies the filter's clutter intensity at this measurement (a spatially
+  /// varying κ(z)): below 1 where clutter is unlikely. Non-finite or <= 0: 1.
+  double clutter_scale = 1.0;
 };
 
 /// Which leg pattern produced a detection (thesis Fig. 4.2).

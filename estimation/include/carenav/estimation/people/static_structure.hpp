@@ -64,6 +64,10 @@ class OnlineStaticGrid {
   /// Whether a frame point lies on static structure, as of the last integrate().
   /// Real-time safe.
   bool is_static(double fx, double fy) const;
+  /// Whether the point's own cell has been seen through recently: log-odds at or
+  /// below -threshold (beams passed there and nothing returned). A return in such
+  /// a cell is something that moved in; new structure lies in unknown cells.
+  bool is_free(double fx, double fy, double threshold) const;
   /// Adds one scan (hits and misses) at time t; re-centres the window on the laser
   /// when it has moved a quarter window. Beams whose `no_hit` entry is non-zero
   /// (people: tracked or leg-shaped) add no hit but still clear the cells before
