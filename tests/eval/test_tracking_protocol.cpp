@@ -3,11 +3,15 @@
 // nobody, one-person recall and MOTP, moving false positives, OSPA by people count
 // and range ring; and the whole evaluator on a generated recording with a moving
 // robot, where a frame mistake would show as misses.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
+#include <set>
+#include <sstream>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -233,6 +237,107 @@ TEST(TrackingCli, ScansOption) {
   }
 }
 
+// --sector: the benchmark scores only the bearings its launch file names
+// (general_tracking_moving_*: -80 to 12 degrees in the laser frame); annotations
+// and tracks outside are not scored at all.
+TEST(TrackingCli, SectorOption) {
+  std::string e;
+  auto c = parse_tracking_args({"--sector", "-80:12"}, "d", "c", e);
+  ASSERT_TRUE(c) << e;
+  EXPECT_EQ(c->options.sector, TrackingEvalOptions::Sector::kGiven);
+  EXPECT_EQ(scored_sector_deg(c->options, "any"), (std::array<double, 2>{-80.0, 12.0}));
+  c = parse_tracking_args({"--sector", "all"}, "d", "c", e);
+  ASSERT_TRUE(c) << e;
+  EXPECT_FALSE(scored_sector_deg(c->options, "general_tracking_moving_1"));
+  c = parse_tracking_args({}, "d", "c", e);
+  ASSERT_TRUE(c) << e;
+  EXPECT_EQ(c->options.sector, TrackingEvalOptions::Sector::kBenchmark);
+  EXPECT_EQ(scored_sector_deg(c->options, "general_tracking_moving_1"), (std::array<double, 2>{-80.0, 12.0}));
+  EXPECT_FALSE(scored_sector_deg(c->options, "demo_stationary_simple_environment"));
+  for (const char* bad : {"12:-80", "-200:0", "0:181", "x:1", "5", "", "benchmarks"}) {
+    e.clear();
+    EXPECT_FALSE(parse_tracking_args({"--sector", bad}, "d", "c", e)) << bad;
+    EXPECT_NE(e.find("--sector: needs"), std::string::npos) << bad << ": " << e;
+  }
+}
+
+TEST_F(GeneratedRecording, SectorScoresOnlyTheBearingsInside) {
+  const TrackingDataset d = load_tracking_dataset(dir_);
+  TrackingEvalOptions all, none, half;
+  all.trackers = none.trackers = half.trackers = {TrackerMode::kPhdLegs};
+  none.sector = half.sector = TrackingEvalOptions::Sector::kGiven;
+  std::vector<double> bearings;
+  for (const auto& a : d.people) bearings.push_back(std::atan2(a.y, a.x) * 180.0 / std::numbers::pi);
+  std::sort(bearings.begin(), bearings.end());
+  std::size_t gap = 0;  // the widest gap between the annotations' bearings holds none of them
+  for (std::size_t i = 1; i + 1 < bearings.size(); ++i)
+    if (bearings[i + 1] - bearings[i] > bearings[gap + 1] - bearings[gap]) gap = i;
+  ASSERT_GT(bearings[gap + 1] - bearings[gap], 2.0);
+  none.sector_deg = {bearings[gap] + 0.5, bearings[gap + 1] - 0.5};
+  const DatasetRun ra = evaluate_tracking(d, read_tracking_config({}), all);
+  const DatasetRun rn = evaluate_tracking(d, read_tracking_config({}), none);
+  EXPECT_FALSE(ra.sector_deg);
+  EXPECT_EQ(ra.annotations_outside_sector, 0u);
+  EXPECT_EQ(rn.annotations_outside_sector, 110u);
+  EXPECT_EQ(rn.trackers.at(0).totals.objects, 0u);
+  EXPECT_LT(rn.trackers.at(0).totals.false_positives, ra.trackers.at(0).totals.false_positives + 1);
+  EXPECT_EQ(rn.trackers.at(0).frames.size(), ra.trackers.at(0).frames.size());  // still scored, empty
+  // A window that splits the person's bearings: the scored annotations are those inside.
+  half.sector_deg = {-180.0, bearings[bearings.size() / 2]};
+  const DatasetRun rh = evaluate_tracking(d, read_tracking_config({}), half);
+  const auto inside = static_cast<std::uint64_t>(
+      std::count_if(bearings.begin(), bearings.end(), [&](double b) { return b <= half.sector_deg[1]; }));
+  EXPECT_EQ(rh.trackers.at(0).totals.objects, inside);
+  EXPECT_EQ(rh.annotations_outside_sector, 110u - inside);
+  EXPECT_LT(rh.trackers.at(0).totals.matches, ra.trackers.at(0).totals.matches);
+}
+
+// --trace: one CSV per tracker with every stage of every scan in the laser frame.
+TEST_F(GeneratedRecording, TraceWritesEveryStagePerScan) {
+  const TrackingDataset d = load_tracking_dataset(dir_);
+  TrackingEvalOptions o;
+  o.trackers = {TrackerMode::kPhdLegsClusters};
+  o.trace_dir = dir_ / "trace";
+  const DatasetRun r = evaluate_tracking(d, read_tracking_config({}), o);
+  std::ifstream f(o.trace_dir / ("trace_" + d.name + "_phd_legs_clusters.csv"));
+  ASSERT_TRUE(f) << "no trace file";
+  std::string line;
+  std::getline(f, line);
+  EXPECT_EQ(line, "scan,kind,id,x,y,value,extra");
+  std::map<std::string, int> kinds;
+  std::set<int> scans;
+  std::map<int, std::vector<Eigen::Vector2d>> truth, tracks;
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::string scan, kind, id, x, y;
+    std::getline(ss, scan, ',');
+    std::getline(ss, kind, ',');
+    std::getline(ss, id, ',');
+    std::getline(ss, x, ',');
+    std::getline(ss, y, ',');
+    ++kinds[kind];
+    scans.insert(std::stoi(scan));
+    if (kind == "truth") truth[std::stoi(scan)].emplace_back(std::stod(x), std::stod(y));
+    if (kind == "track") tracks[std::stoi(scan)].emplace_back(std::stod(x), std::stod(y));
+  }
+  EXPECT_EQ(kinds["truth"], 110);
+  EXPECT_GT(kinds["leg"], 30);
+  EXPECT_GT(kinds["cluster"], 50);
+  EXPECT_GT(kinds["component"], 50);
+  EXPECT_GT(kinds["track"], 30);
+  EXPECT_EQ(scans.size(), 120u);
+  // Same frame as the scoring: an annotation with a track within the gate is a match.
+  std::size_t near = 0;
+  for (const auto& [s, ts] : truth) {
+    for (const auto& g : ts) {
+      double best = 1e9;
+      for (const auto& t : tracks[s]) best = std::min(best, (t - g).norm());
+      if (best < 0.75) ++near;
+    }
+  }
+  EXPECT_EQ(near, r.trackers.at(0).totals.matches);
+}
+
 TEST_F(GeneratedRecording, SameDataAndSettingsGiveByteIdenticalJson) {
   const TrackingDataset d = load_tracking_dataset(dir_);
   const TrackingEvalOptions o;
@@ -286,6 +391,17 @@ TEST_F(TrackingConfigFile, TuningKeysAreRead) {
   EXPECT_DOUBLE_EQ(c.legs.single_leg_min_bulge, 0.004);
   EXPECT_DOUBLE_EQ(c.legs.single_leg_max_bulge, 0.07);
   EXPECT_DOUBLE_EQ(c.legs.single_leg_sigma, 0.2);
+  std::ofstream(file_) << "free_cluster_fraction: 0.5\nfree_cluster_birth_weight: 0.2\nconfirm_leg_distance: 0.35\n"
+                          "free_cluster_clutter_scale: 0.05\nclusters:\n  free_log_odds: 0.4\n";
+  const PeopleTrackerConfig f = read_tracking_config(file_).of(TrackerMode::kPhdLegsClusters);
+  EXPECT_DOUBLE_EQ(f.free_cluster_fraction, 0.5);
+  EXPECT_DOUBLE_EQ(f.free_cluster_birth_weight, 0.2);
+  EXPECT_DOUBLE_EQ(f.free_cluster_clutter_scale, 0.05);
+  EXPECT_DOUBLE_EQ(f.clusters.free_log_odds, 0.4);
+  EXPECT_DOUBLE_EQ(f.confirm_leg_distance, 0.35);
+  EXPECT_NE(error("free_cluster_clutter_scale: 0\n").find("free_cluster_clutter_scale = 0"), std::string::npos)
+      << error("free_cluster_clutter_scale: 0\n");
+  EXPECT_NE(error("free_cluster_fraction: 1.5\n").find("free_cluster_fraction = 1.5"), std::string::npos);
   EXPECT_NE(error("confirm_distance: -1\n").find("confirm_distance = -1"), std::string::npos)
       << error("confirm_distance: -1\n");
 }

@@ -40,7 +40,7 @@ TEST(TrackingRun, RealRecordingGivesConsistentOutputs) {
   if (!fs::is_regular_file(data / "scans.csv")) GTEST_SKIP() << "no data at " << data << ": skipped";
   const fs::path out = fs::temp_directory_path() / "carenav_tracking_run";
   fs::remove_all(out);
-  const Result r = run("--quiet --data " + data.string() + " --out " + out.string());
+  const Result r = run("--quiet --sector all --data " + data.string() + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* f : {"tracking.json", "tracking_run.json", "tracking.md", "ospa_general_tracking_moving_1.png",
                         "tracks_general_tracking_moving_1_phd_legs_clusters.png",
@@ -93,6 +93,19 @@ TEST(TrackingRun, RealRecordingGivesConsistentOutputs) {
   ss << md.rdbuf();
   EXPECT_NE(ss.str().find("| general_tracking_moving_1 | phd_legs_clusters |"), std::string::npos);
   EXPECT_NE(ss.str().find("-22.5 %"), std::string::npos);
+  EXPECT_EQ(d["scored_sector_deg"], "all");
+
+  // By default the benchmark's own window: -80 to 12 degrees (its launch file);
+  // 20 of the 153 annotations lie outside it.
+  const Result b = run("--quiet --tracker phd_legs_clusters --data " + data.string() + " --out " + out.string());
+  ASSERT_EQ(b.status, 0) << b.output;
+  std::ifstream bs(out / "tracking.json");
+  const auto jb = nlohmann::json::parse(bs)["datasets"][0];
+  EXPECT_EQ(jb["scored_sector_deg"], nlohmann::json::array({-80.0, 12.0}));
+  EXPECT_EQ(jb["annotations_outside_sector"], 20);
+  const auto& mb = jb["trackers"][0]["clear_mot"];
+  EXPECT_EQ(mb["objects"], 133);
+  EXPECT_EQ(mb["matches"].get<int>() + mb["misses"].get<int>(), 133);
   fs::remove_all(out);
 }
 

@@ -177,7 +177,9 @@ int run_tracking(const std::vector<std::string>& args) {
       const TrackingDataset d = load_tracking_dataset(dir);
       const TrackingConfigSet cfg = read_tracking_config(tracking_config_for(d.name, cmd->config, cmd->config_dir));
       if (!cmd->quiet) std::cerr << "carenav-eval tracking: " << d.name << " (" << d.size() << " scans)\n";
-      runs.push_back(evaluate_tracking(d, cfg, cmd->options));
+      TrackingEvalOptions options = cmd->options;
+      if (cmd->trace) options.trace_dir = cmd->out;
+      runs.push_back(evaluate_tracking(d, cfg, options));
     }
   } catch (const carenav::ConfigError& e) {
     std::cerr << "carenav-eval tracking: " << e.what() << "\n";

@@ -13,6 +13,21 @@ bool parse_scan_span(const std::string& s, std::size_t& first, std::size_t& last
   return true;
 }
 
+bool parse_sector(const std::string& s, TrackingEvalOptions& o) {
+  if (s == "benchmark" || s == "all") {
+    o.sector = s == "all" ? TrackingEvalOptions::Sector::kAll : TrackingEvalOptions::Sector::kBenchmark;
+    return true;
+  }
+  const std::size_t colon = s.find(':', 1);
+  double a = 0.0, b = 0.0;
+  if (colon == std::string::npos || !parse_number(s.substr(0, colon), a) || !parse_number(s.substr(colon + 1), b) ||
+      !(a < b) || a < -180.0 || b > 180.0)
+    return false;
+  o.sector = TrackingEvalOptions::Sector::kGiven;
+  o.sector_deg = {a, b};
+  return true;
+}
+
 std::string tracking_usage() {
   return "usage: carenav-eval tracking [options]\n"
          "Runs the laser people trackers on recorded data set folders (README: tracking evaluation) and\n"
@@ -24,7 +39,15 @@ std::string tracking_usage() {
          "                      when it exists, else the built-in defaults)\n"
          "  --scans FROM:TO     score only the annotated scans FROM..TO (0-based rows of scans.csv,\n"
          "                      inclusive; the trackers still run over every scan), e.g. a held-out half\n"
+         "  --sector S          bearings scored, laser frame: benchmark (default: the window the data set's\n"
+         "                      leg_tracker_benchmarks launch file scores, -80:12 deg for\n"
+         "                      general_tracking_moving_*, else all), all, or MIN:MAX in degrees\n"
+         "  --every-scan        score every scan, not only the annotated ones (tracks in a scan nobody\n"
+         "                      annotated are false positives), as clear_mot.py does\n"
          "  --out DIR           output folder (default out/tracking)\n"
+         "  --trace             also write trace_<data set>_<tracker>.csv in --out: per scan, the\n"
+         "                      annotations, leg detections, clusters, PHD components and tracks in the\n"
+         "                      laser frame (for reading why an annotation was missed)\n"
          "  --quiet             no table on stdout\n"
          "  --help              this text\n"
          "Exit status: 0 evaluated (or every data set skipped), 2 usage, data set or configuration error,\n"
@@ -44,6 +67,10 @@ std::optional<TrackingCommand> parse_tracking_args(const std::vector<std::string
       c.help = true;
     } else if (a == "--quiet") {
       c.quiet = true;
+    } else if (a == "--every-scan") {
+      c.options.every_scan = true;
+    } else if (a == "--trace") {
+      c.trace = true;
     } else if (a == "--data") {
       if (!more(i)) {
         error = "--data: needs a folder";
@@ -81,6 +108,12 @@ std::optional<TrackingCommand> parse_tracking_args(const std::vector<std::string
     } else if (a == "--scans") {
       if (!more(i) || !parse_scan_span(args[i + 1], c.options.score_first, c.options.score_last)) {
         error = "--scans: needs FROM:TO, two scan indices with FROM <= TO";
+        return std::nullopt;
+      }
+      ++i;
+    } else if (a == "--sector") {
+      if (!more(i) || !parse_sector(args[i + 1], c.options)) {
+        error = "--sector: needs benchmark, all or MIN:MAX (degrees, -180 <= MIN < MAX <= 180)";
         return std::nullopt;
       }
       ++i;

@@ -4,8 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <limits>
+#include <numbers>
 #include <set>
+#include <stdexcept>
 
 namespace carenav::eval {
 namespace {
@@ -31,7 +35,49 @@ std::size_t ring_of(double r, const std::vector<double>& edges) {
   return k;
 }
 
+// One scan's stages in the laser frame of the scan (TrackingEvalOptions::trace_dir).
+void write_trace(std::ofstream& f, std::size_t scan, const Pose2& X_frame_laser,
+                 std::span<const LabelledPoint> truth, const estimation::people::PeopleTracker& tracker) {
+  char line[160];
+  auto row = [&](const char* kind, std::int64_t id, const Eigen::Vector2d& p, double value, double extra = 0.0) {
+    std::snprintf(line, sizeof line, "%zu,%s,%lld,%.3f,%.3f,%.4g,%.3g\n", scan, kind, static_cast<long long>(id),
+                  p.x(), p.y(), value, extra);
+    f << line;
+  };
+  for (const auto& g : truth) row("truth", g.id, g.p, 0.0);
+  for (const auto& d : tracker.detections())
+    row("leg", static_cast<int>(d.pattern), X_frame_laser.inverse_transform(d.m.z), d.probability);
+  for (const auto& c : tracker.clusters())
+    row("cluster", c.points, X_frame_laser.inverse_transform(c.m.z), c.width, c.free_fraction);
+  for (const auto& c : tracker.components())
+    row("component", c.label, X_frame_laser.inverse_transform(c.m.head<2>()), c.w);
+  for (const auto& t : tracker.tracks()) row("track", t.label, X_frame_laser.inverse_transform(t.p), t.weight, t.v.norm());
+}
+
+bool in_sector(const Eigen::Vector2d& p, const std::optional<std::array<double, 2>>& sector) {
+  if (!sector) return true;
+  const double a = std::atan2(p.y(), p.x()) * 180.0 / std::numbers::pi;
+  return a >= (*sector)[0] && a <= (*sector)[1];
+}
+
 }  // namespace
+
+std::optional<std::array<double, 2>> benchmark_sector_deg(const std::string& dataset) {
+  // clear_mot/launch/tracking_benchmarks/general_tracking_moving_*.launch
+  // (leg_tracker_benchmarks @ 82c2039e): min_angle -80, max_angle 12. The
+  // paper's Table III "Moving" figures were scored in this window.
+  if (dataset.rfind("general_tracking_moving_", 0) == 0) return std::array<double, 2>{-80.0, 12.0};
+  return std::nullopt;
+}
+
+std::optional<std::array<double, 2>> scored_sector_deg(const TrackingEvalOptions& o, const std::string& dataset) {
+  switch (o.sector) {
+    case TrackingEvalOptions::Sector::kBenchmark: return benchmark_sector_deg(dataset);
+    case TrackingEvalOptions::Sector::kAll: return std::nullopt;
+    case TrackingEvalOptions::Sector::kGiven: return o.sector_deg;
+  }
+  return std::nullopt;
+}
 
 void OspaMean::add(const tracking_metrics::OspaResult& r) {
   ++frames;
@@ -138,6 +184,9 @@ DatasetRun evaluate_tracking(const TrackingDataset& d, const TrackingConfigSet& 
   out.annotations = d.people.size();
   out.person_ids = d.person_ids();
   out.frame = d.map ? "map" : d.has_odom() ? "odom" : d.laser_frame;
+  out.sector_deg = scored_sector_deg(o, d.name);
+  for (const auto& a : d.people)
+    if (!in_sector({a.x, a.y}, out.sector_deg)) ++out.annotations_outside_sector;
 
   // Pose of the base in the tracking frame per scan (nullopt: no odometry then).
   const Pose2 X_frame_odom = d.map ? d.X_odom_map.inverse() : Pose2{};
@@ -200,6 +249,17 @@ DatasetRun evaluate_tracking(const TrackingDataset& d, const TrackingConfigSet& 
     std::size_t next_person = 0;
     std::vector<LabelledPoint> truth, tracks;
     std::vector<double> speeds;
+    std::ofstream trace;
+    if (!o.trace_dir.empty()) {
+      std::filesystem::create_directories(o.trace_dir);
+      const auto path = o.trace_dir / ("trace_" + d.name + "_" + to_string(mode) + ".csv");
+      trace.open(path);
+      if (!trace) throw std::runtime_error("cannot write " + path.string());
+      // id: truth id | leg pattern | cluster points | label; value: leg probability |
+      // cluster width (m) | component weight | track weight; extra: cluster free_fraction |
+      // track speed (m/s).
+      trace << "scan,kind,id,x,y,value,extra\n";
+    }
     for (std::size_t i = 0; i < d.size(); ++i) {
       const bool annotated =
           next_annotated < d.annotated_scans.size() && d.annotated_scans[next_annotated] == i;
@@ -218,16 +278,21 @@ DatasetRun evaluate_tracking(const TrackingDataset& d, const TrackingConfigSet& 
         labels.insert(t.label);
         run.track_points.push_back({i, t.label, t.p.x(), t.p.y()});
       }
-      if (!annotated || i < o.score_first || i > o.score_last) continue;
-      // Score in the annotation (laser) frame at this scan.
       const Pose2 X_frame_laser = X_frame_base[i]->compose(X_base_laser);
       truth.clear();
+      if (annotated)
+        for (std::size_t k = next_person; k < d.people.size() && d.people[k].scan == i; ++k)
+          truth.push_back({d.people[k].id, {d.people[k].x, d.people[k].y}});
+      if (trace.is_open()) write_trace(trace, i, X_frame_laser, truth, tracker);
+      if ((!annotated && !o.every_scan) || i < o.score_first || i > o.score_last) continue;
+      // Score in the annotation (laser) frame at this scan, inside the sector.
+      std::erase_if(truth, [&](const LabelledPoint& g) { return !in_sector(g.p, out.sector_deg); });
       tracks.clear();
       speeds.clear();
-      for (std::size_t k = next_person; k < d.people.size() && d.people[k].scan == i; ++k)
-        truth.push_back({d.people[k].id, {d.people[k].x, d.people[k].y}});
       for (const auto& t : out_tracks) {
-        tracks.push_back({static_cast<std::int64_t>(t.label), X_frame_laser.inverse_transform(t.p)});
+        const Eigen::Vector2d p = X_frame_laser.inverse_transform(t.p);
+        if (!in_sector(p, out.sector_deg)) continue;
+        tracks.push_back({static_cast<std::int64_t>(t.label), p});
         speeds.push_back(t.v.norm());
       }
       TrackingFrame f = scorer.add(truth, tracks, speeds);

@@ -159,6 +159,7 @@ std::string tracking_json(const std::vector<DatasetRun>& runs, const TrackingEva
                    {"ospa_p", o.ospa_p},
                    {"range_edges_m", o.range_edges},
                    {"moving_fp_speed_m_s", o.moving_speed},
+                   {"every_scan", o.every_scan},
                    {"scored_scans", o.score_last == static_cast<std::size_t>(-1) && o.score_first == 0
                                         ? ordered_json("all")
                                         : ordered_json({o.score_first, o.score_last})}};
@@ -174,6 +175,8 @@ std::string tracking_json(const std::vector<DatasetRun>& runs, const TrackingEva
     d["annotated_scans"] = r.annotated_scans;
     d["annotations"] = r.annotations;
     d["person_ids"] = r.person_ids;
+    d["scored_sector_deg"] = r.sector_deg ? ordered_json({(*r.sector_deg)[0], (*r.sector_deg)[1]}) : ordered_json("all");
+    d["annotations_outside_sector"] = r.annotations_outside_sector;
     d["notes"] = r.notes;
     ordered_json ts = ordered_json::array();
     for (const auto& t : r.trackers) {
@@ -267,8 +270,9 @@ std::string tracking_run_json(const std::vector<DatasetRun>& runs) {
 
 std::string tracking_markdown(const std::vector<DatasetRun>& runs, const TrackingEvalOptions& o) {
   std::string s = "# People tracking evaluation\n\n";
-  s += "CLEAR-MOT with a " + g(o.gate) + " m gate in the leg_tracker_benchmarks protocol, per annotated scan; "
-       "OSPA (p = 1) mean over annotated scans, localisation / cardinality parts in brackets. "
+  s += "CLEAR-MOT with a " + g(o.gate) + " m gate in the leg_tracker_benchmarks protocol, " +
+       (o.every_scan ? "every scan (unannotated scans: tracks are false positives); " : "per annotated scan; ") +
+       "OSPA (p = 1) mean over the scored scans, localisation / cardinality parts in brackets. "
        "FP (moving) = false positives whose track moves faster than " + g(o.moving_speed) +
        " m/s (likely unannotated people). CPU = thread CPU time of one tracker update.\n\n";
   s += "| data set | tracker | MOTA | MOTP | ID sw. | misses | FP (moving) | truths | OSPA c=" + g(o.ospa_c[0]) +
@@ -297,6 +301,10 @@ std::string tracking_markdown(const std::vector<DatasetRun>& runs, const Trackin
     s += std::to_string(r.scans) + " scans, " + std::to_string(r.annotated_scans) + " annotated, " +
          std::to_string(r.annotations) + " annotations of " + std::to_string(r.person_ids) + " people; tracking in " +
          r.frame + "; config " + (r.config.empty() ? std::string("defaults") : r.config.string()) + ".\n";
+    if (r.sector_deg)
+      s += "- scored bearings " + g((*r.sector_deg)[0]) + "° to " + g((*r.sector_deg)[1]) +
+           "° in the laser frame (annotations and tracks outside are not scored; " +
+           std::to_string(r.annotations_outside_sector) + " annotations outside)\n";
     if (o.score_first != 0 || o.score_last != static_cast<std::size_t>(-1))
       s += "- scored: annotated scans " + std::to_string(o.score_first) + " to " + std::to_string(o.score_last) +
            " only\n";

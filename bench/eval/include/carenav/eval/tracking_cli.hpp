@@ -16,6 +16,7 @@ struct TrackingCommand {
   std::filesystem::path config_dir;         ///< where <data set name>.yaml is looked up
   TrackingEvalOptions options;
   bool quiet = false;
+  bool trace = false;  ///< write per-scan traces into `out` (TrackingEvalOptions::trace_dir)
   bool help = false;
 };
 
@@ -25,6 +26,8 @@ std::optional<TrackingCommand> parse_tracking_args(const std::vector<std::string
                                                    const std::filesystem::path& default_data,
                                                    const std::filesystem::path& config_dir, std::string& error);
 std::string tracking_usage();
+/// "benchmark" | "all" | "MIN:MAX" (degrees) into o.sector / o.sector_deg; false if malformed.
+bool parse_sector(const std::string& s, TrackingEvalOptions& o);
 /// "FROM:TO" (decimal scan indices, FROM <= TO) into first/last; false otherwise.
 bool parse_scan_span(const std::string& s, std::size_t& first, std::size_t& last);
 

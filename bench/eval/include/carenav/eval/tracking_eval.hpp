@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,25 @@ struct TrackingEvalOptions {
   /// (a held-out half of a recording). The default scores all of them.
   std::size_t score_first = 0;
   std::size_t score_last = static_cast<std::size_t>(-1);
+  /// Score every scan, not only the annotated ones: a scan without annotations
+  /// then scores its tracks as false positives. This is what clear_mot.py does
+  /// (it scores each /people_tracked message against the annotations of that
+  /// scan, none when nobody was clicked); only right where every person in the
+  /// scored bearings was annotated in every scan.
+  bool every_scan = false;
+  /// Bearing window (degrees, laser frame, inclusive) outside which annotations
+  /// and tracks are not scored, as clear_mot.py's constrain_to_specific_angle
+  /// does. kBenchmark: the window the data set's benchmark launch file sets
+  /// (benchmark_sector_deg), else every bearing; kAll: every bearing; kGiven:
+  /// sector_deg.
+  enum class Sector : std::uint8_t { kBenchmark, kAll, kGiven };
+  Sector sector = Sector::kBenchmark;
+  std::array<double, 2> sector_deg = {-180.0, 180.0};
+  /// When set, each tracker's stages are written per scan to
+  /// trace_dir/trace_<data set>_<tracker>.csv, in the laser frame of the scan
+  /// (columns: scan,kind,id,x,y,value; kind truth|leg|cluster|component|track):
+  /// what a person reading a missed annotation needs to see.
+  std::filesystem::path trace_dir;
 };
 
 /// One annotated scan's scores for one tracker.
@@ -114,6 +134,8 @@ struct DatasetRun {
   std::vector<TrackerRun> trackers;
   std::vector<Eigen::Vector2f> cloud;  ///< scan points in the tracking frame (subsampled), for the plot
   std::vector<TrackPoint> truth_points;  ///< annotations in the tracking frame
+  std::optional<std::array<double, 2>> sector_deg;  ///< scored bearing window, laser frame (nullopt: all)
+  std::size_t annotations_outside_sector = 0;       ///< not scored
 };
 
 /// Frame-level scoring shared by the evaluator and its tests: one annotated scan's
@@ -137,6 +159,13 @@ class TrackingScorer {
 };
 
 /// Runs every tracker of `o` over `d`. Not real-time safe.
+/// The scored bearing window of a data set in leg_tracker_benchmarks (its
+/// clear_mot launch files: constrain_to_specific_angle, min_angle, max_angle);
+/// nullopt where the benchmark scores every bearing or does not know the set.
+std::optional<std::array<double, 2>> benchmark_sector_deg(const std::string& dataset);
+/// The window `o` scores for this data set (nullopt: every bearing).
+std::optional<std::array<double, 2>> scored_sector_deg(const TrackingEvalOptions& o, const std::string& dataset);
+
 DatasetRun evaluate_tracking(const TrackingDataset& d, const TrackingConfigSet& cfg, const TrackingEvalOptions& o);
 
 /// Outputs into `out`: tracking.json (deterministic: the same data and settings give
