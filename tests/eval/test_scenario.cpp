@@ -232,6 +232,20 @@ TEST_F(ScenarioTest, PlannerSpecsSetCollisionProbabilityOptions) {
   const PlannerSpec bad = parse_planner("pa:polcy=step");
   e.planner = &bad;
   EXPECT_THROW((void)instantiate(s, e), ConfigError);
+  // A dotted key is a path under planner; the base tree is not changed by it.
+  const PlannerSpec reverse = parse_planner("pa:dwa.v_min=-0.2:policy=step");
+  e.planner = &reverse;
+  const auto r = instantiate(s, e);
+  EXPECT_DOUBLE_EQ(r.planner.dwa.v_min, -0.2);
+  EXPECT_EQ(r.planner.collision_probability.policy, "step");
+  EXPECT_DOUBLE_EQ(r.planner.dwa.v_max, c.planner.dwa.v_max);
+  e.planner = &step;
+  EXPECT_DOUBLE_EQ(instantiate(s, e).planner.dwa.v_min, c.planner.dwa.v_min);
+  const PlannerSpec positive = parse_planner("pa:dwa.v_min=0.1");  // the loader's rule: v_min <= 0
+  e.planner = &positive;
+  EXPECT_THROW((void)instantiate(s, e), ConfigError);
+  for (const char* dotted : {"pa:.v_min=1", "pa:dwa.=1", "pa:dwa..v_min=1"})
+    EXPECT_THROW((void)parse_planner(dotted), ConfigError) << dotted;
 }
 
 }  // namespace

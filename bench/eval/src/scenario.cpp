@@ -125,6 +125,18 @@ void set_key(YAML::Node& tree, const std::string& a, const std::string& b, const
   tree[a] = child;
 }
 
+/// Sets tree[path[0]][path[1]]... = value, copying each map on the way so that
+/// nodes shared with other trees (the scenario's base) are not rewritten.
+void set_path(YAML::Node& tree, const std::vector<std::string>& path, std::size_t at, const std::string& value) {
+  if (at + 1 == path.size()) {
+    tree[path[at]] = YAML::Node(value);
+    return;
+  }
+  YAML::Node child = shallow_copy(tree[path[at]]);
+  set_path(child, path, at + 1, value);
+  tree[path[at]] = child;
+}
+
 std::uint64_t mix(std::uint64_t z) {
   z += 0x9e3779b97f4a7c15ULL;
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
@@ -246,10 +258,14 @@ PlannerSpec parse_planner(std::string_view spec) {
     if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size()) {
       throw ConfigError("--planners " + text + ": option '" + kv + "' must be key=value");
     }
+    const std::string key = kv.substr(0, eq);
+    if (key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos) {
+      throw ConfigError("--planners " + text + ": option '" + kv + "': a dotted key needs a name between dots");
+    }
     std::string value = kv.substr(eq + 1);
     if (value == "on") value = "true";
     if (value == "off") value = "false";
-    out.options.emplace_back(kv.substr(0, eq), value);
+    out.options.emplace_back(key, value);
     at = next;
   }
   return out;
@@ -348,12 +364,17 @@ YAML::Node episode_tree(const Scenario& s, const EpisodeSpec& e) {
     std::string perception = e.perception;
     if (perception.empty() && e.planner->needs_people) perception = "oracle";
     set_key(tree, "planner", "variant", std::string(e.planner->name));
+    // An option key is under planner.collision_probability; a dotted key is a
+    // path under planner (dwa.v_min=-0.2 sets planner.dwa.v_min).
     for (const auto& [key, value] : e.planner->options) {
-      YAML::Node planner = shallow_copy(tree["planner"]);
-      YAML::Node cp = shallow_copy(planner["collision_probability"]);
-      cp[key] = YAML::Node(value);
-      planner["collision_probability"] = cp;
-      tree["planner"] = planner;
+      std::vector<std::string> path = {"planner"};
+      if (key.find('.') == std::string::npos) path.emplace_back("collision_probability");
+      for (std::size_t at = 0; at <= key.size();) {
+        const std::size_t dot = std::min(key.find('.', at), key.size());
+        path.push_back(key.substr(at, dot - at));
+        at = dot + 1;
+      }
+      set_path(tree, path, 0, value);
     }
     if (!perception.empty()) set_key(tree, "perception", "mode", perception);
   }
