@@ -119,12 +119,6 @@ void absolutise_paths(YAML::Node& tree, const fs::path& dir) {
 }
 
 /// Sets tree.a.b = value without touching nodes shared with other trees.
-void set_key(YAML::Node& tree, const std::string& a, const std::string& b, const std::string& value) {
-  YAML::Node child = shallow_copy(tree[a]);
-  child[b] = YAML::Node(value);
-  tree[a] = child;
-}
-
 /// Sets tree[path[0]][path[1]]... = value, copying each map on the way so that
 /// nodes shared with other trees (the scenario's base) are not rewritten.
 void set_path(YAML::Node& tree, const std::vector<std::string>& path, std::size_t at, const std::string& value) {
@@ -363,7 +357,7 @@ YAML::Node episode_tree(const Scenario& s, const EpisodeSpec& e) {
   if (e.planner != nullptr) {
     std::string perception = e.perception;
     if (perception.empty() && e.planner->needs_people) perception = "oracle";
-    set_key(tree, "planner", "variant", std::string(e.planner->name));
+    set_path(tree, {"planner", "variant"}, 0, std::string(e.planner->name));
     // An option key is under planner.collision_probability; a dotted key is a
     // path under planner (dwa.v_min=-0.2 sets planner.dwa.v_min).
     for (const auto& [key, value] : e.planner->options) {
@@ -376,7 +370,7 @@ YAML::Node episode_tree(const Scenario& s, const EpisodeSpec& e) {
       }
       set_path(tree, path, 0, value);
     }
-    if (!perception.empty()) set_key(tree, "perception", "mode", perception);
+    if (!perception.empty()) set_path(tree, {"perception", "mode"}, 0, perception);
   }
   return tree;
 }

@@ -51,7 +51,8 @@ void write_trace(std::ofstream& f, std::size_t scan, const Pose2& X_frame_laser,
     row("cluster", c.points, X_frame_laser.inverse_transform(c.m.z), c.width, c.free_fraction);
   for (const auto& c : tracker.components())
     row("component", c.label, X_frame_laser.inverse_transform(c.m.head<2>()), c.w);
-  for (const auto& t : tracker.tracks()) row("track", t.label, X_frame_laser.inverse_transform(t.p), t.weight, t.v.norm());
+  for (const auto& t : tracker.tracks())
+    row("track", t.label, X_frame_laser.inverse_transform(t.p), t.weight, t.v.norm());
 }
 
 bool in_sector(const Eigen::Vector2d& p, const std::optional<std::array<double, 2>>& sector) {

@@ -79,9 +79,10 @@ void ClusterExtractor::close(const ScanPoints& pts, std::uint32_t first, std::ui
 }
 
 std::span<const Cluster> ClusterExtractor::extract(const ScanPoints& pts, const StaticMapField* map,
-                                                   const OnlineStaticGrid* grid) {
+                                                   const OnlineStaticGrid* grid, bool free_fraction) {
   count_ = 0;
   const bool use_map = map != nullptr && map->has_map();
+  const OnlineStaticGrid* free_grid = free_fraction && !use_map ? grid : nullptr;
   const double tol2 = config_.tolerance * config_.tolerance;
   std::uint32_t n = 0, first = 0, last = 0;
   for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -105,7 +106,7 @@ std::span<const Cluster> ClusterExtractor::extract(const ScanPoints& pts, const 
       const auto& p = pts[last];
       const double dx = b.fx - p.fx, dy = b.fy - p.fy;
       if (dx * dx + dy * dy > tol2) {
-        close(pts, first, last, n, use_map ? nullptr : grid);
+        close(pts, first, last, n, free_grid);
         n = 0;
       }
     }
@@ -113,7 +114,7 @@ std::span<const Cluster> ClusterExtractor::extract(const ScanPoints& pts, const 
     members_[n++] = idx;
     last = idx;
   }
-  close(pts, first, last, n, use_map ? nullptr : grid);
+  close(pts, first, last, n, free_grid);
   return clusters();
 }
 

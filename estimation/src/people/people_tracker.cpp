@@ -266,9 +266,9 @@ std::span<const PersonTrack> PeopleTracker::update(const LaserScan& scan, const 
   std::size_t nz = 0;
   if (config_.mode == TrackerMode::kPhdLegsClusters) {
     const OnlineStaticGrid* grid = config_.use_online_static_grid && !map_.has_map() ? &grid_ : nullptr;
-    const auto cl = clusters_.extract(points_, &map_, grid);
-    if (grid != nullptr) grid_.integrate(points_, t, no_hit);
     const double free_min = grid != nullptr ? config_.free_cluster_fraction : 0.0;
+    const auto cl = clusters_.extract(points_, &map_, grid, free_min > 0.0);
+    if (grid != nullptr) grid_.integrate(points_, t, no_hit);
     for (const Cluster& c : cl) {
       const bool in_free = free_min > 0.0 && c.free_fraction >= free_min;
       if (in_free) ++stats_.free_clusters;

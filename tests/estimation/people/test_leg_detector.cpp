@@ -247,6 +247,11 @@ TEST(Clusters, OnlineStaticGridLearnsWallsNotAWalker) {
   EXPECT_TRUE(grid.is_static(3.0, -4.0));
   EXPECT_FALSE(grid.is_static(1.0, 2.0));  // where the walker started
   EXPECT_LT(grid.log_odds(2.0, 0.0), 0.0);  // free space seen through
+  // The walker's returns lie where earlier beams passed: free space, when asked for.
+  EXPECT_EQ(cl[0].free_fraction, 0.0);
+  const auto with_free = ex.extract(pts, nullptr, &grid, true);
+  ASSERT_EQ(with_free.size(), 1u);
+  EXPECT_GT(with_free[0].free_fraction, 0.5);
 }
 
 // Beams flagged as people add no hit: a person standing still is not learnt as

@@ -338,7 +338,8 @@ TEST(PeopleTracker, FreeSpaceClustersGiveBirthsWhereBeamsHadPassed) {
         far = far || (t.p - far_disc).norm() < 0.5;
       }
     }
-    EXPECT_GT(walker_free, 0.99) << "the walker's first points lie on seen-through cells";
+    if (fraction > 0.0) EXPECT_GT(walker_free, 0.99) << "the walker's first points lie on seen-through cells";
+    else EXPECT_EQ(walker_free, 0.0) << "free fractions are not looked up when the option is off";
     EXPECT_LT(far_free, 1e-9) << "cells never seen through are unknown, not free";
     EXPECT_EQ(walker, fraction > 0.0);
     EXPECT_FALSE(far);

@@ -47,7 +47,8 @@ struct Cluster {
   std::uint32_t first_beam = 0, last_beam = 0, points = 0;
   double width = 0.0;  ///< m
   /// Share of the points in cells the online grid holds as free (seen through by
-  /// earlier scans): evidence of motion. 0 without an online grid.
+  /// earlier scans): evidence of motion. 0 without an online grid, or when
+  /// extract() was not asked for it.
   double free_fraction = 0.0;
 };
 
@@ -58,7 +59,10 @@ class ClusterExtractor {
 
   /// Clusters of one scan. Static structure comes from `map` when it has a map,
   /// else from `grid` when given, else nothing is removed. Real-time safe.
-  std::span<const Cluster> extract(const ScanPoints& pts, const StaticMapField* map, const OnlineStaticGrid* grid);
+  /// With free_fraction, each cluster's free_fraction is looked up in the online
+  /// grid (one cell read per point; only when the caller uses it).
+  std::span<const Cluster> extract(const ScanPoints& pts, const StaticMapField* map, const OnlineStaticGrid* grid,
+                                   bool free_fraction = false);
 
   std::span<const Cluster> clusters() const { return {clusters_.data(), count_}; }
   /// Which beams were removed as structure in the last extract() (for the log).
