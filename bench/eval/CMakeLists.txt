@@ -8,6 +8,7 @@ add_library(carenav_eval STATIC
   src/suite_output.cpp
   src/plot_canvas.cpp
   src/explain.cpp src/explain_frames.cpp src/explain_cli.cpp
+  src/hindsight.cpp src/hindsight_cli.cpp
   src/cli.cpp
   src/motion.cpp
   src/motion_kstudy.cpp

@@ -24,3 +24,6 @@ carenav_test(test_eval_explain SOURCES test_explain.cpp LIBS carenav::eval nlohm
 target_compile_definitions(test_eval_explain PRIVATE CARENAV_EVAL_BIN="$<TARGET_FILE:carenav-eval>")
 add_dependencies(test_eval_explain carenav-eval)
 carenav_test(test_eval_train_legs SOURCES test_train_legs.cpp LIBS carenav::eval LABELS eval)
+carenav_test(test_eval_hindsight SOURCES test_hindsight.cpp LIBS carenav::eval nlohmann_json::nlohmann_json LABELS eval)
+target_compile_definitions(test_eval_hindsight PRIVATE CARENAV_EVAL_BIN="$<TARGET_FILE:carenav-eval>")
+add_dependencies(test_eval_hindsight carenav-eval)

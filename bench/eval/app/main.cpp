@@ -1,5 +1,6 @@
 // carenav-eval: the evaluations of bench/ (DESIGN §2). Subcommands: `scenarios`
-// (navigation suite), `explain` (one of its episodes, why it failed), `tracking` and `tracking-sim` (people trackers on recorded or
+// (navigation suite), `explain` (one of its episodes, why it failed), `hindsight` (which of them could
+// have been driven without contact, knowing the future), `tracking` and `tracking-sim` (people trackers on recorded or
 // simulated scans) and `motion` (people motion model against pedestrian trajectories).
 #include <unistd.h>
 
@@ -19,6 +20,7 @@
 #include "carenav/core/validation.hpp"
 #include "carenav/eval/cli.hpp"
 #include "carenav/eval/explain_cli.hpp"
+#include "carenav/eval/hindsight_cli.hpp"
 #include "carenav/eval/motion_cli.hpp"
 #include "carenav/eval/suite.hpp"
 #include "carenav/eval/tracking_sim.hpp"  // tracking-sim
@@ -149,6 +151,14 @@ int run_explain(const std::vector<std::string>& args) {
   d.data_dir = data_dir();
   return run_explain_command(args, d, std::cout, std::cerr);
 }
+// hindsight: could the suite's episodes have been driven without contact, knowing the future? (issue 6)
+int run_hindsight(const std::vector<std::string>& args) {
+  CliDefaults d;
+  d.suite = fs::path(CARENAV_SOURCE_DIR) / "config" / "scenarios";
+  d.data_dir = data_dir();
+  d.jobs = std::max(1u, std::thread::hardware_concurrency());
+  return run_hindsight_command(args, d, std::cout, std::cerr);
+}
 // train-legs: the leg detector's learnt single-segment classifier (issue 5).
 int run_train_legs_command(const std::vector<std::string>& args) {
   return run_train_legs(args, data_dir());
@@ -210,6 +220,8 @@ struct Subcommand {
 constexpr Subcommand kSubcommands[] = {
     {"scenarios", "navigation quality over randomised scenarios, planners side by side", run_scenarios},
     {"explain", "one episode of the suite again, with its MCAP log, config, PNG frames and explain.md", run_explain},
+    {"hindsight", "the hindsight bound: episodes a planner knowing people's paths could drive without contact",
+     run_hindsight},
     {"motion", "people motion model (cv, fixed beta, marginal, stationary) against pedestrian trajectories",
      [](const std::vector<std::string>& a) { return run_motion_command(a, std::cout, std::cerr); }},
     {"tracking-sim", "simulated laser data sets with truth from ETH/UCY trajectories", run_tracking_sim_command},
