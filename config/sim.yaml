@@ -64,6 +64,8 @@ estimation:
 planner:
   global: {lookahead: 1.5, clearance_distance: 0.8, clearance_weight: 2.0, blocked_cycles_to_replan: 10}
   dwa: {nv: 15, nw: 21, horizon_s: 3.0, dt_s: 0.1, v_max: 0.8, w_max: 1.2, acc_v: 0.8, acc_w: 2.0}
+  # dwa.rollout: auto      # ramp (targets over the whole range, approached at acc_v / acc_w) for pa / pa-beta,
+                           # constant (window commands held: the classic DWA) for gdwa / gdwa-mo
   variant: gdwa            # gdwa | gdwa-mo (also avoids people predicted at constant velocity) | pa (collision probability,
                            # β marginalised) | pa-beta (fixed β); people from perception (tracker or oracle)
   # collision_probability:  # pa / pa-beta (README: planner.collision_probability), defaults:

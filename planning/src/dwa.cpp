@@ -88,6 +88,7 @@ Planner::Planner(const OccupancyGrid& static_map, const PlannerConfig& cfg)
       progress_(cfg.dwa.stuck_distance, from_seconds(cfg.dwa.stuck_time_s)),
       oscillation_window_(from_seconds(cfg.dwa.oscillation_window_s)) {
   const DwaConfig& d = cfg.dwa;
+  ramp_ = d.rollout == "ramp" || (d.rollout == "auto" && find_planner_variant(cfg_.variant)->ramp_rollouts);
   const double scale = d.v_max * d.horizon_s;
   // Largest |ΔNF| over a trajectory is speed × horizon × the largest clearance multiplier.
   const double worst = (1.0 + cfg.global.nf.clearance_weight) * std::max(d.v_max, -d.v_min) * d.horizon_s / scale;
@@ -124,7 +125,41 @@ void Planner::clear_goal() {
   global_.clear_goal();
 }
 
-void Planner::rollout(const Pose2& X, const ObstacleView& obs) {
+namespace {
+// One control step of a velocity towards its target, at most `reach` away.
+double approach(double current, double target, double reach) {
+  return current + std::clamp(target - current, -reach, reach);
+}
+}  // namespace
+
+void Planner::fill_ramp(int i, const Pose2& X, const Twist2& vel) {
+  const auto ui = static_cast<std::size_t>(i);
+  const double vt = batch_.v[ui], wt = batch_.w[ui], dt = batch_.dt;
+  const double reach_v = cfg_.dwa.acc_v * dt, reach_w = cfg_.dwa.acc_w * dt;
+  double* px = batch_.x.data() + batch_.at(i, 0);
+  double* py = batch_.y.data() + batch_.at(i, 0);
+  double* pyaw = batch_.yaw.data() + batch_.at(i, 0);
+  double x = X.x, y = X.y, yaw = X.yaw, v = vel.v, w = vel.w;
+  for (int k = 0; k < batch_.steps; ++k) {
+    v = approach(v, vt, reach_v);  // the velocity held over step k (exact arc)
+    w = approach(w, wt, reach_w);
+    const double dth = w * dt;
+    if (std::abs(dth) < 1e-9) {
+      x += v * dt * std::cos(yaw);
+      y += v * dt * std::sin(yaw);
+    } else {
+      const double r = v / w;
+      x += r * (std::sin(yaw + dth) - std::sin(yaw));
+      y -= r * (std::cos(yaw + dth) - std::cos(yaw));
+    }
+    yaw += dth;  // not wrapped, as set_arc
+    px[k] = x;
+    py[k] = y;
+    pyaw[k] = yaw;
+  }
+}
+
+void Planner::rollout(const Pose2& X, const Twist2& vel, const ObstacleView& obs) {
   const bool disc = checker_.is_disc();
   // A robot that already sits closer to an obstacle than its (padded) radius — noise,
   // or a person who stepped up to it — would see every trajectory collide and stop
@@ -139,7 +174,8 @@ void Planner::rollout(const Pose2& X, const ObstacleView& obs) {
   // Every row of the window shares the ω samples, and for a constant command the arc is
   // linear in v: p_k = p_0 + v·u_k(ω). One unit arc per ω (exact: a 1 m/s trajectory,
   // i.e. TrajectoryBatch::set_arc with v = 1), then each trajectory is a scaled copy.
-  for (std::size_t iw = 0; iw < w_samples_.size(); ++iw) {
+  const bool ramp = ramp_;
+  for (std::size_t iw = 0; iw < w_samples_.size() && !ramp; ++iw) {
     unit_arcs_.set_arc(static_cast<int>(iw), {0.0, 0.0, X.yaw}, 1.0, w_samples_[iw]);
   }
   int i = 0;
@@ -151,7 +187,9 @@ void Planner::rollout(const Pose2& X, const ObstacleView& obs) {
       batch_.valid[ui] = 1;
       batch_.collision_step[ui] = -1;
       batch_.cost[ui] = 0.0;
-      {
+      if (ramp) {
+        fill_ramp(i, X, vel);
+      } else {
         const std::size_t src = unit_arcs_.at(static_cast<int>(iw), 0), dst = batch_.at(i, 0);
         const double* ux = unit_arcs_.x.data() + src;
         const double* uy = unit_arcs_.y.data() + src;
@@ -338,13 +376,19 @@ PlanResult Planner::plan(const estimation::WorldSnapshot& world, TimeNs now) {
     vel = previous_cmd;
   }
   window_ = dynamic_window(vel, cfg_.dwa);
-  sample_interval(window_.v_lo, window_.v_hi, v_samples_);
-  sample_interval(window_.w_lo, window_.w_hi, w_samples_);
+  const bool ramp = ramp_;
+  if (ramp) {  // targets over the whole range; the window bounds the command sent
+    sample_interval(cfg_.dwa.v_min, cfg_.dwa.v_max, v_samples_);
+    sample_interval(-cfg_.dwa.w_max, cfg_.dwa.w_max, w_samples_);
+  } else {
+    sample_interval(window_.v_lo, window_.v_hi, v_samples_);
+    sample_interval(window_.w_lo, window_.w_hi, w_samples_);
+  }
   // Latency compensation: roll out from where the robot will be when the command
   // takes effect (snapshot age, bounded, plus the actuation latency).
   const double lead = std::clamp(to_seconds(now - world.stamp), 0.0, 0.25) + cfg_.dwa.actuation_latency_s;
   const Pose2 X0 = lead > 0.0 ? integrate_twist(X, vel, lead) : X;
-  rollout(X0, obs);
+  rollout(X0, vel, obs);
   CriticContext ctx = context(world, X0, vel, gs, now);
   ctx.rollout_start = world.stamp + from_seconds(lead);
   r.rejected_by_critics = apply_constraints(batch_, ctx, batch_.valid);
@@ -359,6 +403,10 @@ PlanResult Planner::plan(const estimation::WorldSnapshot& world, TimeNs now) {
   if (best >= 0) {
     const auto ub = static_cast<std::size_t>(best);
     r.cmd = {batch_.v[ub], batch_.w[ub]};
+    if (ramp) {  // the first control period's step towards the chosen target
+      r.cmd = {approach(vel.v, r.cmd.v, cfg_.dwa.acc_v * cfg_.dwa.control_period_s),
+               approach(vel.w, r.cmd.w, cfg_.dwa.acc_w * cfg_.dwa.control_period_s)};
+    }
     r.best_index = best;
     r.best_cost = batch_.cost[ub];
     // The event is the status change (the run log reports it on /events).

@@ -30,6 +30,8 @@ void DwaConfig::validate(Validator& v) const {
       v.check(poses <= 1e7, "nv", nv, "nv * nw * horizon_s / dt_s must be at most 1e7 poses");
     }
   }
+  v.check(rollout == "auto" || rollout == "constant" || rollout == "ramp", "rollout", rollout,
+          "must be auto, constant or ramp");
   v.check(positive(control_period_s), "control_period_s", control_period_s, "must be finite and > 0 (s)");
   v.check(std::isfinite(v_min) && v_min <= 0.0, "v_min", v_min, "must be finite and <= 0 (m/s) so the robot can stop");
   v.check(positive(v_max), "v_max", v_max, "must be finite and > 0 (m/s)");

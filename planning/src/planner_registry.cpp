@@ -34,8 +34,9 @@ constexpr std::array kVariants{
     PlannerVariant{"pa",
                    "probabilistic: scores each candidate by its collision probability with people whose intention "
                    "(beta) is marginalised, plus static obstacles under pose uncertainty",
-                   true, &configure_pa},
-    PlannerVariant{"pa-beta", "pa with one fixed beta (planner.collision_probability.beta)", true, &configure_pa_beta},
+                   true, &configure_pa, true},
+    PlannerVariant{"pa-beta", "pa with one fixed beta (planner.collision_probability.beta)", true, &configure_pa_beta,
+                   true},
 };
 
 }  // namespace

@@ -264,6 +264,7 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     d.get("oscillation_w_epsilon", c.oscillation_w_epsilon);
     d.get("oscillation_v_epsilon", c.oscillation_v_epsilon);
     d.get("rotate_tolerance", c.rotate_tolerance);
+    d.get("rollout", c.rollout);
     d.finish();
   }
   m.get("variant", p.variant);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -157,6 +158,87 @@ TEST_F(DwaCorridor, RolloutsStartAheadByTheSnapshotAgeAndTheActuationLatency) {
       ASSERT_NEAR(first.y, expected.y, 1e-9);
     }
   }
+}
+
+PlannerConfig ramp_config() {
+  PlannerConfig c;
+  c.dwa.rollout = "ramp";
+  return c;
+}
+
+TEST_F(DwaCorridor, RampRolloutsApproachTheirTargetsAtTheAccelerationLimits) {
+  Planner planner(map_, ramp_config());
+  ASSERT_TRUE(planner.set_goal({35.0, 10.0}));
+  const Pose2 X{5.0, 10.0, 0.3};
+  const Twist2 vel{0.4, 0.5};
+  const auto r = planner.plan(snapshot(X, vel, test::make_costmap(X.translation(), 8.0)), 0);
+  ASSERT_EQ(r.status, PlanStatus::Ok);
+  const TrajectoryBatch& b = planner.trajectories();
+  ASSERT_EQ(b.count, 15 * 21);
+  // Targets span the whole range, not the window around the current velocity.
+  double vmin = 1e9, vmax = -1e9, wmin = 1e9, wmax = -1e9;
+  for (int i = 0; i < b.count; ++i) {
+    vmin = std::min(vmin, b.v[static_cast<std::size_t>(i)]);
+    vmax = std::max(vmax, b.v[static_cast<std::size_t>(i)]);
+    wmin = std::min(wmin, b.w[static_cast<std::size_t>(i)]);
+    wmax = std::max(wmax, b.w[static_cast<std::size_t>(i)]);
+  }
+  EXPECT_EQ(vmin, 0.0);
+  EXPECT_EQ(vmax, 0.8);
+  EXPECT_EQ(wmin, -1.2);
+  EXPECT_EQ(wmax, 1.2);
+  // Each pose: the velocity steps towards the target by at most acc · dt, then the exact arc.
+  const Pose2 X0 = integrate_twist(X, vel, default_config().dwa.actuation_latency_s);
+  for (int i = 0; i < b.count; ++i) {
+    const double vt = b.v[static_cast<std::size_t>(i)], wt = b.w[static_cast<std::size_t>(i)];
+    Pose2 p = X0;
+    Twist2 t = vel;
+    for (int k = 0; k < b.steps; ++k) {
+      t.v += std::clamp(vt - t.v, -0.08, 0.08);
+      t.w += std::clamp(wt - t.w, -0.2, 0.2);
+      p = integrate_twist(p, t, b.dt);
+      const Pose2 q = b.pose(i, k);
+      ASSERT_NEAR(q.x, p.x, 1e-9) << i << "," << k;
+      ASSERT_NEAR(q.y, p.y, 1e-9);
+      ASSERT_NEAR(wrap_angle(q.yaw - p.yaw), 0.0, 1e-9);
+    }
+  }
+  // The command sent is the first step towards the chosen target: inside the window.
+  EXPECT_GE(r.cmd.v, 0.4 - 0.08 - 1e-12);
+  EXPECT_LE(r.cmd.v, 0.4 + 0.08 + 1e-12);
+  EXPECT_GE(r.cmd.w, 0.5 - 0.2 - 1e-12);
+  EXPECT_LE(r.cmd.w, 0.5 + 0.2 + 1e-12);
+}
+
+TEST_F(DwaCorridor, RampRolloutsSeeTheRobotDriveAwayFromAStandstill) {
+  // From a standstill the constant rollouts all stay within 0.24 m of the start (at
+  // most 0.08 m/s for 3 s); ramped ones reach across the window: one of them ends
+  // more than 1.5 m ahead, and the robot still drives to the goal at full speed.
+  const Pose2 X{2.0, 10.0, 0.0};
+  for (const bool ramp : {false, true}) {
+    Planner planner(map_, ramp ? ramp_config() : default_config());
+    ASSERT_TRUE(planner.set_goal({35.0, 10.0}));
+    (void)planner.plan(snapshot(X, {}, test::make_costmap(X.translation(), 8.0)), 0);
+    const TrajectoryBatch& b = planner.trajectories();
+    double farthest = 0.0;
+    for (int i = 0; i < b.count; ++i) farthest = std::max(farthest, b.pose(i, b.steps - 1).x - X.x);
+    if (ramp) {
+      EXPECT_GT(farthest, 1.5);
+    } else {
+      EXPECT_LT(farthest, 0.25);
+    }
+  }
+  Planner planner(map_, ramp_config());
+  ASSERT_TRUE(planner.set_goal({35.0, 10.0}));
+  Loop loop(planner, snapshot(X, {}, test::make_costmap(X.translation(), 8.0)));
+  for (int i = 0; i < 40; ++i) {
+    const auto r = loop.step();
+    ASSERT_EQ(r.status, PlanStatus::Ok) << "cycle " << i;
+    if (i >= 12) {
+      EXPECT_GE(r.cmd.v, 0.95 * 0.8) << "cycle " << i;
+    }
+  }
+  EXPECT_NEAR(loop.world.X_map_base.y, 10.0, 0.05);
 }
 
 TEST_F(DwaCorridor, TrajectoriesThroughLethalCellsAreRejected) {

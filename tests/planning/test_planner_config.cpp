@@ -45,6 +45,37 @@ TEST(PlannerConfig, EveryIssueNamesKeyValueAndRule) {
   }
 }
 
+TEST(PlannerConfig, UnknownRolloutIsNamed) {
+  PlannerConfig c;
+  c.dwa.rollout = "spline";
+  Validator v("planner");
+  c.validate(v);
+  ASSERT_EQ(v.issues().size(), 1u);
+  EXPECT_EQ(v.issues()[0].key, "planner.dwa.rollout");
+  EXPECT_EQ(v.issues()[0].value, "spline");
+  EXPECT_EQ(v.issues()[0].rule, "must be auto, constant or ramp");
+  c.dwa.rollout = "ramp";
+  Validator ok("planner");
+  c.validate(ok);
+  EXPECT_TRUE(ok.ok());
+}
+
+TEST(PlannerConfig, AutoRolloutIsTheVariantsChoice) {
+  const auto map = test::corridor_map(4.0, 2.0);
+  const auto ramp = [&](const char* variant, const char* rollout) {
+    PlannerConfig c;
+    c.variant = variant;
+    c.dwa.rollout = rollout;
+    return Planner(map, c).ramp_rollouts();
+  };
+  EXPECT_FALSE(ramp("gdwa", "auto"));  // the thesis's baselines as published
+  EXPECT_FALSE(ramp("gdwa-mo", "auto"));
+  EXPECT_TRUE(ramp("pa", "auto"));
+  EXPECT_TRUE(ramp("pa-beta", "auto"));
+  EXPECT_FALSE(ramp("pa", "constant"));
+  EXPECT_TRUE(ramp("gdwa", "ramp"));
+}
+
 TEST(PlannerConfig, GlobalInflationMustCoverTheFootprint) {
   PlannerConfig c;
   c.footprint.polygon = {{0.4, -0.35}, {0.4, 0.35}, {-0.4, 0.35}, {-0.4, -0.35}};  // inscribed 0.35

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <string>
 #include <vector>
 #include <new>
 
@@ -104,10 +105,11 @@ TEST(NoAllocation, PlannerCyclesWithPaAndPeople) {
   const auto map = test::corridor_map(20.0, 3.0, 0.05, 0.1);
   std::uint64_t cut = 0, settled = 0;
   for (const char* variant : {"pa", "pa-beta"}) {
-    for (const char* policy : {"trajectory", "step"}) {
+    for (const char* policy : {"trajectory", "step", "step-ramp"}) {
       PlannerConfig cfg;
       cfg.variant = variant;
-      cfg.collision_probability.policy = policy;
+      cfg.collision_probability.policy = std::string(policy) == "trajectory" ? "trajectory" : "step";
+      if (std::string(policy) == "step-ramp") cfg.dwa.rollout = "ramp";  // ramped rollouts too
       Planner planner(map, cfg);
       ASSERT_TRUE(planner.set_goal({18.0, 1.6}));
       drive(planner, {4.0, 1.4}, 12);

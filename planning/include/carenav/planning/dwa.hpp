@@ -96,6 +96,8 @@ class Planner {
   [[nodiscard]] PlanResult plan(const estimation::WorldSnapshot& world, TimeNs now);
 
   const TrajectoryBatch& trajectories() const { return batch_; }
+  /// dwa.rollout as resolved: true for ramped rollouts.
+  bool ramp_rollouts() const { return ramp_; }
   const GlobalPlanner& global() const { return global_; }
 
   // --- additions ---
@@ -113,7 +115,9 @@ class Planner {
   std::uint64_t bad_velocities() const { return bad_velocities_; }
 
  private:
-  void rollout(const Pose2& X_map_base, const ObstacleView& obs);
+  void rollout(const Pose2& X_map_base, const Twist2& velocity, const ObstacleView& obs);
+  /// dwa.rollout "ramp": trajectory i approaches its target (batch_.v/w[i]) from `velocity`.
+  void fill_ramp(int i, const Pose2& X_map_base, const Twist2& velocity);
   int score(const CriticContext& ctx);
   /// Runs every enabled critic's reject() on `batch`; returns the trajectories rejected.
   int apply_constraints(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<std::uint8_t> valid);
@@ -140,6 +144,7 @@ class Planner {
   Twist2 last_cmd_;
   bool goal_active_ = false;
   bool goal_reached_ = false;
+  bool ramp_ = false;  ///< ramped rollouts (dwa.rollout, "auto" resolved by the variant)
   bool progress_reset_pending_ = false;
   int last_v_sign_ = 0, last_w_sign_ = 0;
   TimeNs last_v_time_ = 0, last_w_time_ = 0;

@@ -1,4 +1,6 @@
 #pragma once
+#include <string>
+
 #include "carenav/core/validation.hpp"
 
 namespace carenav::planning {
@@ -32,6 +34,15 @@ struct DwaConfig {
   double oscillation_window_s = 1.0;   ///< s, how long a commanded sign is remembered
   double oscillation_w_epsilon = 0.05; ///< rad/s, |ω| below this has no sign
   double oscillation_v_epsilon = 0.02; ///< m/s, |v| below this has no sign
+  /// How a candidate moves over the horizon. "constant": the classic DWA, commands
+  /// sampled over the window reachable in one control period and held (from a
+  /// standstill every candidate stays slow). "ramp": target velocities sampled over
+  /// the whole range [v_min, v_max] × [−w_max, w_max], approached at acc_v / acc_w
+  /// and then held, so braking to a stop or accelerating away is seen as what it
+  /// is; the command sent is the first control period's step towards the target.
+  /// "auto": the variant's choice (ramp for pa and pa-beta, constant for the
+  /// gdwa baselines; planner_registry.hpp).
+  std::string rollout = "auto";
   double rotate_tolerance = 0.1;       ///< rad, fallback: rotate in place only if the path direction is further off than this
 
   /// Poses per trajectory: horizon_s / dt_s.

@@ -19,6 +19,9 @@ struct PlannerVariant {
   /// Adds and enables this variant's critics. Called by the Planner's constructor
   /// with its validated config. Not real-time safe.
   void (*configure)(Planner& planner, const PlannerConfig& cfg) = nullptr;
+  /// planner.dwa.rollout "auto" means ramped rollouts (else constant ones: the
+  /// thesis's GDWA baselines as published).
+  bool ramp_rollouts = false;
 };
 
 /// Every known variant, the default ("gdwa") first.
