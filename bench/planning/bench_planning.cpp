@@ -125,7 +125,7 @@ double thread_cpu_us() {
 void BM_PlannerCyclePeople(benchmark::State& state) {
   // 3: pa under the step policy without unexplored times; 4: pa without the early
   // exit (every candidate in full, the reference the early exit must match).
-  // 5: pa with the former q = 0.3 (the cost of the fitted q's narrower predictions).
+  // 5: pa with constant rollouts (the classic DWA's; pa's default is ramped).
   static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa", "pa"};
   const bool open = state.range(2) == 1;
   const auto map = open ? hall_map() : ward_map();
@@ -136,7 +136,7 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     cfg.collision_probability.unexplored = false;
   }
   cfg.collision_probability.early_exit = state.range(0) != 4;
-  if (state.range(0) == 5) cfg.collision_probability.people.q = 0.3;
+  if (state.range(0) == 5) cfg.dwa.rollout = "constant";
   Planner planner(map, cfg);
   if (!planner.set_goal({37.0, 10.0})) state.SkipWithError("goal refused");
   const Eigen::Vector2d base(10.0, 10.0);
@@ -194,7 +194,7 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     state.counters["slowest_only"] = static_cast<double>(c->stats().slowest_only) / i;
   }
   state.SetLabel(std::string(cfg.variant) + (state.range(0) == 3 ? " step/no-unexplored" : "") +
-                 (state.range(0) == 4 ? " full evaluation" : "") + (state.range(0) == 5 ? " q=0.3" : "") +
+                 (state.range(0) == 4 ? " full evaluation" : "") + (state.range(0) == 5 ? " constant rollouts" : "") +
                  (open ? " open hall" : " corridor"));
 }
 BENCHMARK(BM_PlannerCyclePeople)

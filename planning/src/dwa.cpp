@@ -85,6 +85,7 @@ Planner::Planner(const OccupancyGrid& static_map, const PlannerConfig& cfg)
       rotation_(1, cfg.dwa.steps(), cfg.dwa.dt_s),
       v_samples_(static_cast<std::size_t>(cfg.dwa.nv)),
       w_samples_(static_cast<std::size_t>(cfg.dwa.nw)),
+      v_profile_(static_cast<std::size_t>(cfg.dwa.nv) * static_cast<std::size_t>(cfg.dwa.steps())),
       progress_(cfg.dwa.stuck_distance, from_seconds(cfg.dwa.stuck_time_s)),
       oscillation_window_(from_seconds(cfg.dwa.oscillation_window_s)) {
   const DwaConfig& d = cfg.dwa;
@@ -132,30 +133,40 @@ double approach(double current, double target, double reach) {
 }
 }  // namespace
 
-void Planner::fill_ramp(int i, const Pose2& X, const Twist2& vel) {
-  const auto ui = static_cast<std::size_t>(i);
-  const double vt = batch_.v[ui], wt = batch_.w[ui], dt = batch_.dt;
-  const double reach_v = cfg_.dwa.acc_v * dt, reach_w = cfg_.dwa.acc_w * dt;
-  double* px = batch_.x.data() + batch_.at(i, 0);
-  double* py = batch_.y.data() + batch_.at(i, 0);
-  double* pyaw = batch_.yaw.data() + batch_.at(i, 0);
-  double x = X.x, y = X.y, yaw = X.yaw, v = vel.v, w = vel.w;
-  for (int k = 0; k < batch_.steps; ++k) {
-    v = approach(v, vt, reach_v);  // the velocity held over step k (exact arc)
-    w = approach(w, wt, reach_w);
-    const double dth = w * dt;
-    if (std::abs(dth) < 1e-9) {
-      x += v * dt * std::cos(yaw);
-      y += v * dt * std::sin(yaw);
-    } else {
-      const double r = v / w;
-      x += r * (std::sin(yaw + dth) - std::sin(yaw));
-      y -= r * (std::cos(yaw + dth) - std::cos(yaw));
+void Planner::prepare_ramp(const Pose2& X, const Twist2& vel) {
+  // A trajectory's speed profile depends only on its v target and its turn-rate
+  // profile only on its ω target, so the poses are p_k = p_0 + Σ_{j≤k} v_j u_j with
+  // u_j the unit-speed displacement of step j of the ω profile: trigonometry per ω
+  // target (nw × steps), one multiply-add per pose.
+  const int steps = batch_.steps;
+  const double dt = batch_.dt, reach_v = cfg_.dwa.acc_v * dt, reach_w = cfg_.dwa.acc_w * dt;
+  for (std::size_t iv = 0; iv < v_samples_.size(); ++iv) {
+    double v = vel.v;
+    double* out = v_profile_.data() + iv * static_cast<std::size_t>(steps);
+    for (int k = 0; k < steps; ++k) out[k] = v = approach(v, v_samples_[iv], reach_v);
+  }
+  for (std::size_t iw = 0; iw < w_samples_.size(); ++iw) {
+    const std::size_t at = unit_arcs_.at(static_cast<int>(iw), 0);
+    double* ux = unit_arcs_.x.data() + at;
+    double* uy = unit_arcs_.y.data() + at;
+    double* uyaw = unit_arcs_.yaw.data() + at;
+    double w = vel.w, yaw = X.yaw, s = std::sin(yaw), c = std::cos(yaw);
+    for (int k = 0; k < steps; ++k) {
+      w = approach(w, w_samples_[iw], reach_w);  // held over step k: an exact arc
+      const double dth = w * dt;
+      const double s1 = std::sin(yaw + dth), c1 = std::cos(yaw + dth);
+      if (std::abs(dth) < 1e-9) {
+        ux[k] = dt * c;
+        uy[k] = dt * s;
+      } else {
+        ux[k] = (s1 - s) / w;
+        uy[k] = -(c1 - c) / w;
+      }
+      yaw += dth;  // not wrapped, as set_arc
+      uyaw[k] = yaw;
+      s = s1;
+      c = c1;
     }
-    yaw += dth;  // not wrapped, as set_arc
-    px[k] = x;
-    py[k] = y;
-    pyaw[k] = yaw;
   }
 }
 
@@ -175,11 +186,13 @@ void Planner::rollout(const Pose2& X, const Twist2& vel, const ObstacleView& obs
   // linear in v: p_k = p_0 + v·u_k(ω). One unit arc per ω (exact: a 1 m/s trajectory,
   // i.e. TrajectoryBatch::set_arc with v = 1), then each trajectory is a scaled copy.
   const bool ramp = ramp_;
+  if (ramp) prepare_ramp(X, vel);
   for (std::size_t iw = 0; iw < w_samples_.size() && !ramp; ++iw) {
     unit_arcs_.set_arc(static_cast<int>(iw), {0.0, 0.0, X.yaw}, 1.0, w_samples_[iw]);
   }
   int i = 0;
-  for (const double v : v_samples_) {
+  for (std::size_t iv = 0; iv < v_samples_.size(); ++iv) {
+    const double v = v_samples_[iv];
     for (std::size_t iw = 0; iw < w_samples_.size(); ++iw) {
       const auto ui = static_cast<std::size_t>(i);
       batch_.v[ui] = v;
@@ -188,7 +201,22 @@ void Planner::rollout(const Pose2& X, const Twist2& vel, const ObstacleView& obs
       batch_.collision_step[ui] = -1;
       batch_.cost[ui] = 0.0;
       if (ramp) {
-        fill_ramp(i, X, vel);
+        const std::size_t src = unit_arcs_.at(static_cast<int>(iw), 0), dst = batch_.at(i, 0);
+        const double* vk = v_profile_.data() + iv * static_cast<std::size_t>(steps);
+        const double* ux = unit_arcs_.x.data() + src;
+        const double* uy = unit_arcs_.y.data() + src;
+        const double* uyaw = unit_arcs_.yaw.data() + src;
+        double* bx = batch_.x.data() + dst;
+        double* by = batch_.y.data() + dst;
+        double* byaw = batch_.yaw.data() + dst;
+        double x = X.x, y = X.y;
+        for (int k = 0; k < steps; ++k) {
+          x += vk[k] * ux[k];
+          y += vk[k] * uy[k];
+          bx[k] = x;
+          by[k] = y;
+          byaw[k] = uyaw[k];
+        }
       } else {
         const std::size_t src = unit_arcs_.at(static_cast<int>(iw), 0), dst = batch_.at(i, 0);
         const double* ux = unit_arcs_.x.data() + src;

@@ -116,8 +116,9 @@ class Planner {
 
  private:
   void rollout(const Pose2& X_map_base, const Twist2& velocity, const ObstacleView& obs);
-  /// dwa.rollout "ramp": trajectory i approaches its target (batch_.v/w[i]) from `velocity`.
-  void fill_ramp(int i, const Pose2& X_map_base, const Twist2& velocity);
+  /// Ramped rollouts from `velocity`: each v target's speed profile (v_profile_) and
+  /// each ω target's unit-speed step displacements and headings (in unit_arcs_).
+  void prepare_ramp(const Pose2& X_map_base, const Twist2& velocity);
   int score(const CriticContext& ctx);
   /// Runs every enabled critic's reject() on `batch`; returns the trajectories rejected.
   int apply_constraints(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<std::uint8_t> valid);
@@ -139,6 +140,7 @@ class Planner {
   std::vector<double> raw_costs_;  // critics × count
   std::vector<double> v_samples_;
   std::vector<double> w_samples_;
+  std::vector<double> v_profile_;  ///< ramped rollouts: nv × steps speeds
   ProgressChecker progress_;
   DynamicWindow window_;
   Twist2 last_cmd_;
