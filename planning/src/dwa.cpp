@@ -200,24 +200,7 @@ void Planner::rollout(const Pose2& X, const Twist2& vel, const ObstacleView& obs
       batch_.valid[ui] = 1;
       batch_.collision_step[ui] = -1;
       batch_.cost[ui] = 0.0;
-      if (ramp) {
-        const std::size_t src = unit_arcs_.at(static_cast<int>(iw), 0), dst = batch_.at(i, 0);
-        const double* vk = v_profile_.data() + iv * static_cast<std::size_t>(steps);
-        const double* ux = unit_arcs_.x.data() + src;
-        const double* uy = unit_arcs_.y.data() + src;
-        const double* uyaw = unit_arcs_.yaw.data() + src;
-        double* bx = batch_.x.data() + dst;
-        double* by = batch_.y.data() + dst;
-        double* byaw = batch_.yaw.data() + dst;
-        double x = X.x, y = X.y;
-        for (int k = 0; k < steps; ++k) {
-          x += vk[k] * ux[k];
-          y += vk[k] * uy[k];
-          bx[k] = x;
-          by[k] = y;
-          byaw[k] = uyaw[k];
-        }
-      } else {
+      {
         const std::size_t src = unit_arcs_.at(static_cast<int>(iw), 0), dst = batch_.at(i, 0);
         const double* ux = unit_arcs_.x.data() + src;
         const double* uy = unit_arcs_.y.data() + src;
@@ -225,10 +208,22 @@ void Planner::rollout(const Pose2& X, const Twist2& vel, const ObstacleView& obs
         double* bx = batch_.x.data() + dst;
         double* by = batch_.y.data() + dst;
         double* byaw = batch_.yaw.data() + dst;
-        for (int k = 0; k < steps; ++k) {
-          bx[k] = X.x + v * ux[k];
-          by[k] = X.y + v * uy[k];
-          byaw[k] = uyaw[k];
+        if (ramp) {  // unit_arcs_ holds each step's unit-speed displacement
+          const double* vk = v_profile_.data() + iv * static_cast<std::size_t>(steps);
+          double x = X.x, y = X.y;
+          for (int k = 0; k < steps; ++k) {
+            x += vk[k] * ux[k];
+            y += vk[k] * uy[k];
+            bx[k] = x;
+            by[k] = y;
+            byaw[k] = uyaw[k];
+          }
+        } else {  // unit_arcs_ holds the 1 m/s arc itself
+          for (int k = 0; k < steps; ++k) {
+            bx[k] = X.x + v * ux[k];
+            by[k] = X.y + v * uy[k];
+            byaw[k] = uyaw[k];
+          }
         }
       }
       const double* px = batch_.x.data() + batch_.at(i, 0);

@@ -44,6 +44,21 @@ struct Loop {
 
 PlannerConfig default_config() { return PlannerConfig{}; }
 
+/// 40 cycles from a standstill at X down the empty corridor: full speed from cycle 12
+/// on, on the line. Returns the final pose.
+Pose2 drive_empty_corridor(Planner& planner, const Pose2& X) {
+  Loop loop(planner, snapshot(X, {}, test::make_costmap(X.translation(), 8.0)));
+  for (int i = 0; i < 40; ++i) {
+    const auto r = loop.step();
+    EXPECT_EQ(r.status, PlanStatus::Ok) << "cycle " << i;
+    if (i >= 12) {
+      EXPECT_GE(r.cmd.v, 0.95 * 0.8) << "cycle " << i;
+    }
+  }
+  EXPECT_NEAR(loop.world.X_map_base.y, 10.0, 0.05);
+  return loop.world.X_map_base;
+}
+
 class DwaCorridor : public ::testing::Test {
  protected:
   DwaCorridor() : map_(test::corridor_map(40.0, 20.0, 0.05, 0.1)) {}
@@ -230,15 +245,7 @@ TEST_F(DwaCorridor, RampRolloutsSeeTheRobotDriveAwayFromAStandstill) {
   }
   Planner planner(map_, ramp_config());
   ASSERT_TRUE(planner.set_goal({35.0, 10.0}));
-  Loop loop(planner, snapshot(X, {}, test::make_costmap(X.translation(), 8.0)));
-  for (int i = 0; i < 40; ++i) {
-    const auto r = loop.step();
-    ASSERT_EQ(r.status, PlanStatus::Ok) << "cycle " << i;
-    if (i >= 12) {
-      EXPECT_GE(r.cmd.v, 0.95 * 0.8) << "cycle " << i;
-    }
-  }
-  EXPECT_NEAR(loop.world.X_map_base.y, 10.0, 0.05);
+  (void)drive_empty_corridor(planner, X);
 }
 
 TEST_F(DwaCorridor, TrajectoriesThroughLethalCellsAreRejected) {
@@ -363,16 +370,7 @@ TEST_F(DwaCorridor, EmptyWorldDrivesTowardTheGoalAtNearMaxSpeed) {
   Planner planner(map_, default_config());
   ASSERT_TRUE(planner.set_goal({35.0, 10.0}));
   const Pose2 X{2.0, 10.0, 0.0};
-  Loop loop(planner, snapshot(X, {}, test::make_costmap(X.translation(), 8.0)));
-  for (int i = 0; i < 40; ++i) {
-    const auto r = loop.step();
-    ASSERT_EQ(r.status, PlanStatus::Ok) << "cycle " << i;
-    if (i >= 12) {
-      EXPECT_GE(r.cmd.v, 0.95 * 0.8) << "cycle " << i;
-    }
-  }
-  EXPECT_NEAR(loop.world.X_map_base.y, 10.0, 0.05);
-  EXPECT_NEAR(loop.world.X_map_base.yaw, 0.0, 0.05);
+  EXPECT_NEAR(drive_empty_corridor(planner, X).yaw, 0.0, 0.05);
 }
 
 TEST_F(DwaCorridor, TurnsAroundAndReachesTheGoal) {
