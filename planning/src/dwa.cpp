@@ -182,13 +182,16 @@ void Planner::rollout(const Pose2& X, const Twist2& vel, const ObstacleView& obs
     if (d0 < r) r = std::max(0.0, d0 - kEscapeMargin);
   }
   const int steps = batch_.steps;
-  // Every row of the window shares the ω samples, and for a constant command the arc is
-  // linear in v: p_k = p_0 + v·u_k(ω). One unit arc per ω (exact: a 1 m/s trajectory,
+  // Every row of v samples shares the ω samples. For a constant command the arc is
+  // linear in v: p_k = p_0 + v·u_k(ω), one unit arc per ω (exact: a 1 m/s trajectory,
   // i.e. TrajectoryBatch::set_arc with v = 1), then each trajectory is a scaled copy.
-  const bool ramp = ramp_;
-  if (ramp) prepare_ramp(X, vel);
-  for (std::size_t iw = 0; iw < w_samples_.size() && !ramp; ++iw) {
-    unit_arcs_.set_arc(static_cast<int>(iw), {0.0, 0.0, X.yaw}, 1.0, w_samples_[iw]);
+  // Ramped rollouts keep per-step unit displacements instead (prepare_ramp).
+  if (ramp_) {
+    prepare_ramp(X, vel);
+  } else {
+    for (std::size_t iw = 0; iw < w_samples_.size(); ++iw) {
+      unit_arcs_.set_arc(static_cast<int>(iw), {0.0, 0.0, X.yaw}, 1.0, w_samples_[iw]);
+    }
   }
   int i = 0;
   for (std::size_t iv = 0; iv < v_samples_.size(); ++iv) {
@@ -208,7 +211,7 @@ void Planner::rollout(const Pose2& X, const Twist2& vel, const ObstacleView& obs
         double* bx = batch_.x.data() + dst;
         double* by = batch_.y.data() + dst;
         double* byaw = batch_.yaw.data() + dst;
-        if (ramp) {  // unit_arcs_ holds each step's unit-speed displacement
+        if (ramp_) {  // unit_arcs_ holds each step's unit-speed displacement
           const double* vk = v_profile_.data() + iv * static_cast<std::size_t>(steps);
           double x = X.x, y = X.y;
           for (int k = 0; k < steps; ++k) {
@@ -399,8 +402,7 @@ PlanResult Planner::plan(const estimation::WorldSnapshot& world, TimeNs now) {
     vel = previous_cmd;
   }
   window_ = dynamic_window(vel, cfg_.dwa);
-  const bool ramp = ramp_;
-  if (ramp) {  // targets over the whole range; the window bounds the command sent
+  if (ramp_) {  // targets over the whole range; the window bounds the command sent
     sample_interval(cfg_.dwa.v_min, cfg_.dwa.v_max, v_samples_);
     sample_interval(-cfg_.dwa.w_max, cfg_.dwa.w_max, w_samples_);
   } else {
@@ -426,7 +428,7 @@ PlanResult Planner::plan(const estimation::WorldSnapshot& world, TimeNs now) {
   if (best >= 0) {
     const auto ub = static_cast<std::size_t>(best);
     r.cmd = {batch_.v[ub], batch_.w[ub]};
-    if (ramp) {  // the first control period's step towards the chosen target
+    if (ramp_) {  // the first control period's step towards the chosen target
       r.cmd = {approach(vel.v, r.cmd.v, cfg_.dwa.acc_v * cfg_.dwa.control_period_s),
                approach(vel.w, r.cmd.w, cfg_.dwa.acc_w * cfg_.dwa.control_period_s)};
     }
