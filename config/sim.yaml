@@ -77,6 +77,7 @@ planner:
   #   reject_above: 0.5     # riskier candidates are rejected; if all are, the safety rule (status min_risk):
   #   fallback_margin: 0.1  #   keeps the slowest candidate within this risk of the least risky one
   #   early_exit: true      # stop on candidates certain to be rejected (same decisions; false: all in full)
+  #   score_bound: true     # with early_exit, also on candidates certain to cost more than one evaluated (same choice)
   #   beta: 0.61            # 1/s, pa-beta only (thesis: 0.61 and 1.59)
 
 perception:                # where the planner's people come from

@@ -126,7 +126,8 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
   // 3: pa under the step policy without unexplored times; 4: pa without the early
   // exit (every candidate in full, the reference the early exit must match).
   // 5: pa with constant rollouts (the classic DWA's; pa's default is ramped).
-  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa", "pa"};
+  // 6: pa without the score bound (the early exit at reject_above only).
+  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa", "pa", "pa"};
   const bool open = state.range(2) == 1;
   const auto map = open ? hall_map() : ward_map();
   PlannerConfig cfg;
@@ -137,6 +138,7 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
   }
   cfg.collision_probability.early_exit = state.range(0) != 4;
   if (state.range(0) == 5) cfg.dwa.rollout = "constant";
+  cfg.collision_probability.score_bound = state.range(0) != 6;
   Planner planner(map, cfg);
   if (!planner.set_goal({37.0, 10.0})) state.SkipWithError("goal refused");
   const Eigen::Vector2d base(10.0, 10.0);
@@ -192,13 +194,15 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     state.counters["resumed"] = static_cast<double>(c->stats().resumed) / i;
     // Cycles where every candidate was within the margin: only the slowest in full.
     state.counters["slowest_only"] = static_cast<double>(c->stats().slowest_only) / i;
+    // Cycles with a finite score bound (a probe within reject_above).
+    state.counters["bounded"] = static_cast<double>(c->stats().bounded_cycles) / i;
   }
   state.SetLabel(std::string(cfg.variant) + (state.range(0) == 3 ? " step/no-unexplored" : "") +
-                 (state.range(0) == 4 ? " full evaluation" : "") + (state.range(0) == 5 ? " constant rollouts" : "") +
+                 (state.range(0) == 4 ? " full evaluation" : "") + (state.range(0) == 5 ? " constant rollouts" : "") + (state.range(0) == 6 ? " no score bound" : "") +
                  (open ? " open hall" : " corridor"));
 }
 BENCHMARK(BM_PlannerCyclePeople)
-    ->ArgsProduct({{0, 1, 2, 3, 4, 5}, {0, 10, 30, 60, 100}, {0, 1}})
+    ->ArgsProduct({{0, 1, 2, 3, 4, 5, 6}, {0, 10, 30, 60, 100}, {0, 1}})
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(0.5);
 

@@ -104,6 +104,7 @@ Planner::Planner(const OccupancyGrid& static_map, const PlannerConfig& cfg)
 Critic& Planner::add_critic(std::unique_ptr<Critic> critic) {
   Critic& c = critics_.add(std::move(critic));
   raw_costs_.resize(critics_.size() * static_cast<std::size_t>(batch_.count), 0.0);
+  base_cost_.assign(static_cast<std::size_t>(batch_.count), 0.0);
   return c;
 }
 
@@ -275,6 +276,30 @@ int Planner::apply_constraints(const TrajectoryBatch& batch, const CriticContext
   return rejected;
 }
 
+std::span<const double> Planner::base_costs(const CriticContext& ctx) {
+  pure_scored_ = false;
+  int constraints = 0;
+  for (std::size_t c = 0; c < critics_.size(); ++c) {
+    if (critics_[c].enabled() && !critics_[c].pure_cost()) ++constraints;
+  }
+  if (constraints != 1) return {};
+  const auto un = static_cast<std::size_t>(batch_.count);
+  for (std::size_t i = 0; i < un; ++i) base_cost_[i] = 0.0;
+  // In score()'s order: with the constraint last, its sums are bit-identical to these.
+  for (std::size_t c = 0; c < critics_.size(); ++c) {
+    const Critic& critic = critics_[c];
+    if (!critic.enabled() || !critic.pure_cost() || critic.weight() == 0.0) continue;
+    const std::span<double> raw(raw_costs_.data() + c * un, un);
+    critic.score(batch_, ctx, raw);
+    const double w = critic.weight();
+    for (std::size_t i = 0; i < un; ++i) {
+      if (batch_.valid[i]) base_cost_[i] += w * raw[i];
+    }
+  }
+  pure_scored_ = true;
+  return {base_cost_.data(), un};
+}
+
 int Planner::score(const CriticContext& ctx) {
   const int n = batch_.count;
   const auto un = static_cast<std::size_t>(n);
@@ -283,7 +308,8 @@ int Planner::score(const CriticContext& ctx) {
     const Critic& critic = critics_[c];
     if (!critic.enabled() || critic.weight() == 0.0) continue;
     const std::span<double> raw(raw_costs_.data() + c * un, un);
-    critic.score(batch_, ctx, raw);
+    // A pure cost scored before the constraints: the same for the candidates left.
+    if (!(pure_scored_ && critic.pure_cost())) critic.score(batch_, ctx, raw);
     const double w = critic.weight();
     for (std::size_t i = 0; i < un; ++i) {
       if (batch_.valid[i]) batch_.cost[i] += w * raw[i];
@@ -416,6 +442,7 @@ PlanResult Planner::plan(const estimation::WorldSnapshot& world, TimeNs now) {
   rollout(X0, vel, obs);
   CriticContext ctx = context(world, X0, vel, gs, now);
   ctx.rollout_start = world.stamp + from_seconds(lead);
+  ctx.base_cost = base_costs(ctx);
   r.rejected_by_critics = apply_constraints(batch_, ctx, batch_.valid);
   for (std::size_t c = 0; c < critics_.size(); ++c) {
     if (critics_[c].enabled() && critics_[c].safety_fallback()) r.min_risk = true;
@@ -445,6 +472,7 @@ PlanResult Planner::plan(const estimation::WorldSnapshot& world, TimeNs now) {
     CriticContext rctx = ctx;
     rctx.X_map_base = X;
     rctx.rollout_start = world.stamp;
+    rctx.base_cost = {};  // of batch_, not of the rotation
     if (std::abs(err) > cfg_.dwa.rotate_tolerance && rotation_is_free(X, err, w, obs, rctx)) {
       r.cmd = {0.0, w};
       r.status = PlanStatus::Rotating;

@@ -292,6 +292,7 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     o.get("fallback_margin", c.fallback_margin);
     o.get("early_exit", c.early_exit);
     o.get("until_goal", c.until_goal);
+    o.get("score_bound", c.score_bound);
     o.get("beta", c.beta);
     o.get("max_age_s", c.max_age_s);
     o.get("max_pose_sigma_xy", c.max_pose_sigma_xy);

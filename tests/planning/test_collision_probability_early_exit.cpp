@@ -1,7 +1,9 @@
 // The critic's early exit (early_exit, on by default) against the full evaluation
 // over random crowds: the same candidates kept, the same safety-rule choice, and
 // bit-identical risks of what is kept, under both policies, with and without the
-// unexplored times, static obstacles and the mixture.
+// unexplored times, static obstacles and the mixture. Then the score bound
+// (score_bound, on by default), given the other critics' costs: the candidate the
+// full evaluation chooses, with its exact risk, in the critic and in the planner.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 
 #include "carenav/core/random.hpp"
 #include "carenav/planning/critics/collision_probability_critic.hpp"
+#include "carenav/planning/dwa.hpp"
 #include "carenav/planning/navigation_function.hpp"
 #include "planning_test_worlds.hpp"
 
@@ -72,7 +75,10 @@ struct Outcome {
   std::vector<double> risk;
 };
 
-Outcome evaluate(const Scene& s, bool early_exit, const TrajectoryBatch& proto, const NavigationFunction& nf) {
+/// One reject() and score() of `proto`; `base`, if not empty, the other critics'
+/// costs, and `rounds` calls before it on the same critic (its last choice probed).
+Outcome evaluate(const Scene& s, bool early_exit, const TrajectoryBatch& proto, const NavigationFunction& nf,
+                 std::span<const double> base = {}, int rounds = 0) {
   CollisionProbabilityConfig c = s.cfg;
   c.early_exit = early_exit;
   CollisionProbabilityCritic critic(c, s.marginal, [] {
@@ -85,6 +91,11 @@ Outcome evaluate(const Scene& s, bool early_exit, const TrajectoryBatch& proto, 
   ctx.world = &s.world;
   ctx.nf = &nf;
   ctx.X_map_base = s.world.X_map_base;
+  ctx.base_cost = base;
+  for (int k = 0; k < rounds; ++k) {
+    TrajectoryBatch again = proto;
+    critic.reject(again, ctx, again.valid);
+  }
   Outcome r;
   critic.reject(b, ctx, b.valid);
   r.valid = b.valid;
@@ -166,6 +177,140 @@ TEST(CollisionProbabilityEarlyExit, SameDecisionsAndRisksAsTheFullEvaluation) {
   RecordProperty("slowest_only", static_cast<int>(slowest_only));
   RecordProperty("cut_within", static_cast<int>(cut_within));
   RecordProperty("resumed_within", static_cast<int>(resumed_within));
+}
+
+TrajectoryBatch arcs(const Scene& s, int n) {
+  TrajectoryBatch proto(kTrajectories, kSteps, kDt);
+  const double v0 = n % 2 == 1 ? 0.1 : 0.0;
+  for (int a = 0; a < kV; ++a) {
+    for (int w = 0; w < kW; ++w) proto.set_arc(a * kW + w, s.world.X_map_base, v0 + 0.2 * a, -1.2 + 0.3 * w);
+  }
+  std::fill(proto.valid.begin(), proto.valid.end(), std::uint8_t{1});
+  std::fill(proto.min_clearance.begin(), proto.min_clearance.end(), 0.0);
+  proto.valid[static_cast<std::size_t>(n % kTrajectories)] = 0;
+  return proto;
+}
+
+/// The first valid candidate of least base + weight · risk (the planner's rule).
+int chosen(const Outcome& o, std::span<const double> base, double weight) {
+  int best = -1;
+  for (int i = 0; i < kTrajectories; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    if (!o.valid[ui]) continue;
+    const auto ub = static_cast<std::size_t>(best);
+    if (best < 0 || base[ui] + weight * o.risk[ui] < base[ub] + weight * o.risk[ub]) best = i;
+  }
+  return best;
+}
+
+TEST(CollisionProbabilityScoreBound, ChoosesWhatTheFullEvaluationChooses) {
+  const OccupancyGrid map = test::empty_map(200, 200, 0.05);
+  const NavigationFunction nf(map, NavigationFunctionConfig{});
+  Rng rng(20261222);
+  int bounded = 0, outscored = 0, kept_lower = 0;
+  for (int n = 0; n < 120; ++n) {
+    Scene s = random_scene(rng, n);
+    s.cfg.weight = rng.uniform() < 0.5 ? 2.0 : rng.uniform(0.2, 8.0);
+    const TrajectoryBatch proto = arcs(s, n);
+    // Other critics' costs: the speed term and noise, so the probes are sometimes
+    // the best and sometimes far from it.
+    std::vector<double> base(static_cast<std::size_t>(kTrajectories));
+    for (int i = 0; i < kTrajectories; ++i) {
+      base[static_cast<std::size_t>(i)] = 0.3 * (1.0 - proto.v[static_cast<std::size_t>(i)]) + rng.uniform(-0.5, 0.5);
+    }
+    const Outcome full = evaluate(s, false, proto, nf, base);
+    const Outcome fast = evaluate(s, true, proto, nf, base, n % 3);
+    const std::string what = "scene " + std::to_string(n) + " policy " + s.cfg.policy;
+    ASSERT_EQ(full.stats.cut, 0u) << what;
+    EXPECT_EQ(fast.fallback, full.fallback) << what;
+    const int best = chosen(full, base, s.cfg.weight);
+    ASSERT_EQ(chosen(fast, base, s.cfg.weight), best) << what;
+    if (best < 0) continue;
+    const auto ub = static_cast<std::size_t>(best);
+    EXPECT_EQ(fast.risk[ub], full.risk[ub]) << what;
+    const double best_cost = base[ub] + s.cfg.weight * full.risk[ub];
+    for (int i = 0; i < kTrajectories; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      // Kept by the full evaluation: kept, and exact or provably dearer than the choice.
+      if (full.valid[ui]) {
+        ASSERT_TRUE(fast.valid[ui]) << what << " trajectory " << i;
+      }
+      if (!fast.valid[ui]) continue;
+      EXPECT_LE(fast.risk[ui], full.risk[ui]) << what << " trajectory " << i;
+      if (fast.risk[ui] != full.risk[ui]) {
+        EXPECT_GT(base[ui] + s.cfg.weight * fast.risk[ui], best_cost) << what << " trajectory " << i;
+        ++outscored;
+        if (!full.valid[ui]) ++kept_lower;  // valid only with its lower bound: never chosen
+      }
+    }
+    bounded += fast.stats.bounded_cycles > 0 ? 1 : 0;
+  }
+  // Scenes with a bound, candidates stopped by it, and some of those kept valid.
+  EXPECT_GT(bounded, 20);
+  EXPECT_GT(outscored, 200);
+  EXPECT_GT(kept_lower, 5);
+  RecordProperty("bounded", bounded);
+  RecordProperty("outscored", outscored);
+}
+
+TEST(CollisionProbabilityScoreBound, PlannerDrivesTheSameThroughACrowd) {
+  // Closed loop on an ideal unicycle: with and without the bound, every cycle's
+  // command, choice and cost are the same, under both policies.
+  const OccupancyGrid map = test::empty_map(400, 200, 0.05);
+  for (const char* policy : {"step", "trajectory"}) {
+    PlannerConfig on, off;
+    on.variant = off.variant = "pa";
+    on.collision_probability.policy = off.collision_probability.policy = policy;
+    off.collision_probability.score_bound = false;
+    Planner a(map, on), b(map, off);
+    ASSERT_TRUE(a.set_goal({18.0, 5.0}));
+    ASSERT_TRUE(b.set_goal({18.0, 5.0}));
+    Rng rng(7);
+    std::vector<PersonEstimate> people;
+    for (int j = 0; j < 25; ++j) {
+      PersonEstimate p;
+      p.id = static_cast<std::uint32_t>(j + 1);
+      p.p_map = {rng.uniform(3.0, 17.0), rng.uniform(1.0, 9.0)};
+      p.v_map = {rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)};
+      p.cov = Eigen::Matrix4d::Identity() * 0.01;
+      p.radius = 0.25;
+      people.push_back(p);
+    }
+    Pose2 X{1.0, 5.0, 0.0};
+    Twist2 v{0.0, 0.0};
+    std::uint64_t bounded = 0;
+    for (int cycle = 0; cycle < 80; ++cycle) {
+      estimation::WorldSnapshot w;
+      w.pose_valid = true;
+      w.X_map_base = X;
+      w.velocity = v;
+      w.pose_cov = PoseCovariance::Identity() * 4e-4;
+      w.costmap = test::make_costmap(X.translation(), 8.0);
+      test::finalise(w.costmap, 0.3);
+      for (auto& p : people) {
+        p.p_map += 0.1 * p.v_map;
+        if (p.p_map.y() < 0.5 || p.p_map.y() > 9.5) p.v_map.y() = -p.v_map.y();
+      }
+      w.people = people;
+      const TimeNs now = static_cast<TimeNs>(cycle) * 100'000'000;
+      w.stamp = w.people_stamp = now;
+      const PlanResult ra = a.plan(w, now), rb = b.plan(w, now);
+      ASSERT_EQ(ra.status, rb.status) << policy << " cycle " << cycle;
+      ASSERT_EQ(ra.best_index, rb.best_index) << policy << " cycle " << cycle;
+      ASSERT_EQ(ra.cmd.v, rb.cmd.v) << policy << " cycle " << cycle;
+      ASSERT_EQ(ra.cmd.w, rb.cmd.w) << policy << " cycle " << cycle;
+      if (ra.best_index >= 0) {
+        ASSERT_EQ(ra.best_cost, rb.best_cost) << policy << " cycle " << cycle;
+      }
+      if (ra.status == PlanStatus::GoalReached) break;
+      v = ra.cmd;
+      X = integrate_twist(X, v, 0.1);
+    }
+    const auto* c = static_cast<const CollisionProbabilityCritic*>(a.critics().find(CollisionProbabilityCritic::kName));
+    ASSERT_NE(c, nullptr);
+    bounded = c->stats().bounded_cycles;
+    EXPECT_GT(bounded, 20u) << policy;
+  }
 }
 
 }  // namespace

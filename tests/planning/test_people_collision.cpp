@@ -110,7 +110,7 @@ TEST(PeopleCollision, CutTrajectoriesAreLowerBoundsAndResumeToTheFullValues) {
       Result r;
       r.step.assign(static_cast<std::size_t>(b.count * b.steps), -1.0);
       r.beyond.assign(static_cast<std::size_t>(b.count), -1.0);
-      const RiskCutoff cutoff{0.3, step_policy, 0.9};
+      const RiskCutoff cutoff{0.3, step_policy, 0.9, {}};
       m.evaluate(b, {0.0, 0.0, 0.0}, P0, 0.3, true, r.step, r.beyond, {}, cutoff);
       const auto risk = [&](const Result& x, int i) {
         double sum = 0.0, w = 1.0;
@@ -152,6 +152,58 @@ TEST(PeopleCollision, CutTrajectoriesAreLowerBoundsAndResumeToTheFullValues) {
         for (std::size_t i = 0; i < r.beyond.size(); ++i) EXPECT_EQ(r.beyond[i], all.beyond[i]) << "chunk " << chunk;
         EXPECT_FALSE(m.was_cut(0));
       }
+    }
+  }
+}
+
+TEST(PeopleCollision, OwnBoundsPerTrajectoryAndProbes) {
+  // RiskCutoff::each, the critic's score bound: a trajectory whose own bound is
+  // below 0 is not evaluated (0 everywhere, cut); one with a low bound stops past
+  // it; one without is exact; resumed, all get the full values. A probe (`redo`
+  // right after predict()) evaluates just its trajectories, with the full values.
+  const auto b = three_commands();
+  const std::vector<PersonEstimate> people{person(3.0, 0.0, -1.0, 0.0), person(1.5, 1.0, 0.0, -0.5)};
+  const PoseCovariance P0 = PoseCovariance::Identity() * 1e-4;
+  PeopleCollisionModel full(PeopleCollisionConfig{}, kSteps, kDt, 8);
+  const Result all = run(full, b, people, true);
+  const auto sum = [&](const Result& x, int i) {
+    double r = 0.0;
+    for (int k = 0; k < kSteps; ++k) r += x.step[static_cast<std::size_t>(i * kSteps + k)];
+    return r;
+  };
+  ASSERT_GT(sum(all, 1), 0.02) << "trajectory 1 must be able to pass its bound";
+  PeopleCollisionModel m(PeopleCollisionConfig{}, kSteps, kDt, 8);
+  Result r;
+  r.step.assign(static_cast<std::size_t>(b.count * b.steps), -1.0);
+  r.beyond.assign(static_cast<std::size_t>(b.count), -1.0);
+  const std::vector<double> each{-1.0, 0.01, std::numeric_limits<double>::infinity()};
+  const RiskCutoff cutoff{std::numeric_limits<double>::infinity(), true, 1.0, each};
+  m.predict(people, 0.0);
+  m.evaluate(b, {0.0, 0.0, 0.0}, P0, 0.3, true, r.step, r.beyond, {}, cutoff);
+  EXPECT_TRUE(m.was_cut(0));
+  EXPECT_EQ(sum(r, 0), 0.0);
+  EXPECT_EQ(r.beyond[0], 0.0);
+  EXPECT_TRUE(m.was_cut(1));
+  EXPECT_GT(sum(r, 1), 0.01);
+  EXPECT_LE(sum(r, 1), sum(all, 1));
+  EXPECT_FALSE(m.was_cut(2));
+  for (std::size_t k = 0; k < kSteps; ++k) EXPECT_EQ(r.step[2 * kSteps + k], all.step[2 * kSteps + k]);
+  EXPECT_EQ(r.beyond[2], all.beyond[2]);
+  const std::vector<std::uint8_t> redo{1, 1, 0};
+  m.evaluate(b, {0.0, 0.0, 0.0}, P0, 0.3, true, r.step, r.beyond, {}, RiskCutoff{}, redo);
+  for (std::size_t a = 0; a < r.step.size(); ++a) EXPECT_EQ(r.step[a], all.step[a]) << a;
+  for (std::size_t i = 0; i < r.beyond.size(); ++i) EXPECT_EQ(r.beyond[i], all.beyond[i]) << i;
+  // The probe.
+  Result p;
+  p.step.assign(static_cast<std::size_t>(b.count * b.steps), -1.0);
+  p.beyond.assign(static_cast<std::size_t>(b.count), -1.0);
+  const std::vector<std::uint8_t> probe{0, 1, 0};
+  m.predict(people, 0.0);
+  m.evaluate(b, {0.0, 0.0, 0.0}, P0, 0.3, true, p.step, p.beyond, {}, RiskCutoff{}, probe);
+  for (int i = 0; i < b.count; ++i) {
+    for (int k = 0; k < kSteps; ++k) {
+      const auto a = static_cast<std::size_t>(i * kSteps + k);
+      EXPECT_EQ(p.step[a], i == 1 ? all.step[a] : -1.0) << i << " " << k;  // the others untouched
     }
   }
 }

@@ -69,6 +69,7 @@ PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int
   chunk_index_.assign(static_cast<std::size_t>(chunk_), 0);
   active_.assign(static_cast<std::size_t>(chunk_), 0);
   partial_.assign(static_cast<std::size_t>(chunk_), 0.0);
+  limit_.assign(static_cast<std::size_t>(chunk_), 0.0);
   cut_.assign(static_cast<std::size_t>(chunk_), 0);
   cut_step_.assign(static_cast<std::size_t>(chunk_), 0);
   cut_person_.assign(static_cast<std::size_t>(chunk_), -1);
@@ -106,7 +107,7 @@ IntentionMoments PeopleCollisionModel::moments_at(double t) const {
 }
 
 void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, double time_offset_s) {
-  resumable_ = nullptr;  // the chunk arrays hold the previous prediction's results
+  resumable_ = probed_ = nullptr;  // the chunk arrays hold the previous prediction's results
   time_offset_ = std::isfinite(time_offset_s) ? std::max(time_offset_s, 0.0) : 0.0;
   n_people_ = 0;
   const double horizon = steps_ * dt_;
@@ -207,7 +208,7 @@ double PeopleCollisionModel::pair_probability(double dx, double dy, double sxx, 
 void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* idx, int n, const Pose2& start,
                                           const PoseCovariance& P0, double robot_radius, bool unexplored,
                                           const RiskCutoff& cutoff, std::span<const std::uint8_t> redo, bool resume,
-                                          std::span<double> p_step, std::span<double> p_beyond) {
+                                          bool posed, std::span<double> p_step, std::span<double> p_beyond) {
   const auto wanted = [&](int i) {
     const auto t = static_cast<std::size_t>(idx[i]);
     return redo.empty() || (t < redo.size() && redo[t] != 0);
@@ -222,7 +223,15 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
   const auto un = static_cast<std::size_t>(n);
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const bool record = static_cast<std::size_t>(b.count) <= cut_.size();  // else was_cut() cannot tell
-  const bool cutting = cutoff.above < kInf && record;
+  const bool each = static_cast<std::size_t>(b.count) <= cutoff.each.size();
+  const bool cutting = (cutoff.above < kInf || each) && record;
+  // Margin over the bound: the critic's sum in its own order must stay above it too.
+  double* limit = limit_.data();
+  for (int a = 0; a < na && cutting; ++a) {
+    const int i = act[a];
+    const double own = each ? cutoff.each[static_cast<std::size_t>(idx[i])] : kInf;
+    limit[i] = std::min(cutoff.above, own) + 1e-9;
+  }
   // resume: the chunk's arrays are still those of the last call; each wanted
   // trajectory goes on from where it was cut (from 0 if it was not), entering
   // the active list at that step: the step after, or, cut within a step, that
@@ -250,15 +259,37 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
     na = 0;
   } else {
     for (int a = 0; a < na; ++a) from[act[a]] = 0;
+    if (cutting && each) {
+      // Out of the running before any step: not evaluated (resumed from the first).
+      int kept = 0;
+      for (int a = 0; a < na; ++a) {
+        const int i = act[a];
+        if (limit[i] >= 0.0) {
+          act[kept++] = i;
+          continue;
+        }
+        ++last_cut_;
+        const auto t = static_cast<std::size_t>(idx[i]);
+        cut_[t] = 1;
+        cut_step_[t] = -1;
+        cut_person_[t] = -1;
+      }
+      na = kept;
+    }
   }
   // Step-major copies of the poses and the robot's covariance along each trajectory.
-  for (int k = 0; k < steps && !resume; ++k) {
+  for (int k = 0; k < steps && !resume && !posed; ++k) {
     double* box = box_.data() + 5 * static_cast<std::size_t>(k);
     box[0] = box[1] = kInf;
     box[2] = box[3] = -kInf;
     box[4] = 0.0;
   }
+  built_ = built_ || (!resume && !posed);
   for (int i = 0; i < n && !resume; ++i) {
+    if (posed) {  // the probe's poses and boxes; only the survivals start again
+      for (int k = 0; k < steps; ++k) surv_[static_cast<std::size_t>(k) * un + static_cast<std::size_t>(i)] = 1.0;
+      continue;
+    }
     const double v = std::abs(b.v[static_cast<std::size_t>(idx[i])]);
     for (int k = 0; k < steps; ++k) {
       const std::size_t src = b.at(idx[i], k), dst = static_cast<std::size_t>(k) * un + static_cast<std::size_t>(i);
@@ -285,8 +316,6 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
     partial_[static_cast<std::size_t>(act[a])] = cutoff.step_policy ? 0.0 : 1.0;
     if (record) cut_[static_cast<std::size_t>(idx[act[a]])] = 0;
   }
-  // Margin over the bound: the critic's sum in its own order must stay above it too.
-  const double cut_above = cutoff.above + 1e-9;
   double discount = 1.0;  // γ^k
   const double z = z_negligible_;
   int* late = late_.data();  // entering this step at a later person
@@ -351,8 +380,8 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
     // bounds the final one, so the rest of the step is not worth evaluating.
     const double* part = partial_.data();
     const auto past_bound = [&](int i) {
-      return cutoff.step_policy ? part[i] + discount * (1.0 - surv[i]) > cut_above
-                                : 1.0 - part[i] * surv[i] > cut_above;
+      return cutoff.step_policy ? part[i] + discount * (1.0 - surv[i]) > limit[i]
+                                : 1.0 - part[i] * surv[i] > limit[i];
     };
     bool any_crossed = false;
     for (int j = 0; j < n_people_; ++j) {
@@ -421,10 +450,10 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
         bool above;
         if (cutoff.step_policy) {
           r += discount * (1.0 - surv[i]);
-          above = r > cut_above;
+          above = r > limit[i];
         } else {
           r *= surv[i];
-          above = 1.0 - r > cut_above;
+          above = 1.0 - r > limit[i];
         }
         if (above) {
           ++last_cut_;
@@ -443,7 +472,7 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
   for (int q = 0; q < n_waiting; ++q) {
     const int i = waiting[q];
     const double r = partial_[static_cast<std::size_t>(i)];
-    if (cutting && (cutoff.step_policy ? r : 1.0 - r) > cut_above) {
+    if (cutting && (cutoff.step_policy ? r : 1.0 - r) > limit[i]) {
       ++last_cut_;
       cut_[static_cast<std::size_t>(idx[i])] = 1;
       cut_step_[static_cast<std::size_t>(idx[i])] = steps - 1;
@@ -544,6 +573,11 @@ void PeopleCollisionModel::evaluate(const TrajectoryBatch& b, const Pose2& start
   // One chunk, left as the last call on this batch left it: `redo` goes on from
   // the cuts. Otherwise it evaluates the trajectories it names from the start.
   const bool resume = !redo.empty() && resumable_ == &b && b.count <= chunk_;
+  // After a probe of this batch its chunk holds every trajectory's poses already.
+  const bool posed = redo.empty() && probed_ == &b && b.count <= chunk_;
+  const bool probe = !redo.empty() && !resume && b.count <= chunk_;
+  probed_ = nullptr;
+  built_ = false;
   if (redo.empty()) resumable_ = b.count <= chunk_ ? &b : nullptr;
   // Chunks of the wanted trajectories' indices (the others cost nothing: 0).
   int n = 0;
@@ -556,13 +590,16 @@ void PeopleCollisionModel::evaluate(const TrajectoryBatch& b, const Pose2& start
     }
     chunk_index_[static_cast<std::size_t>(n++)] = i;
     if (n == chunk_) {
-      evaluate_chunk(b, chunk_index_.data(), n, start, P0, robot_radius, unexplored, cutoff, redo, resume, p_step,
-                     p_beyond);
+      evaluate_chunk(b, chunk_index_.data(), n, start, P0, robot_radius, unexplored, cutoff, redo, resume, posed,
+                     p_step, p_beyond);
       n = 0;
     }
   }
-  if (n > 0) evaluate_chunk(b, chunk_index_.data(), n, start, P0, robot_radius, unexplored, cutoff, redo, resume, p_step,
-                     p_beyond);
+  if (n > 0) {
+    evaluate_chunk(b, chunk_index_.data(), n, start, P0, robot_radius, unexplored, cutoff, redo, resume, posed, p_step,
+                   p_beyond);
+  }
+  if (probe && built_) probed_ = &b;
 }
 
 }  // namespace carenav::planning

@@ -78,10 +78,11 @@ CollisionProbabilityCritic::CollisionProbabilityCritic(const CollisionProbabilit
       risk_(static_cast<std::size_t>(max_trajectories), 0.0),
       bound_(static_cast<std::size_t>(max_trajectories), 0),
       redo_(static_cast<std::size_t>(max_trajectories), 0),
+      each_(static_cast<std::size_t>(max_trajectories), 0.0),
       arrive_(static_cast<std::size_t>(max_trajectories), steps) {}
 
 RiskCutoff CollisionProbabilityCritic::cutoff_at(double above) const {
-  return {above, cfg_.step_policy(), cfg_.step_discount};
+  return {above, cfg_.step_policy(), cfg_.step_discount, {}};
 }
 
 bool CollisionProbabilityCritic::mark_arrivals(const TrajectoryBatch& b, const CriticContext& ctx,
@@ -116,32 +117,38 @@ bool CollisionProbabilityCritic::mark_arrivals(const TrajectoryBatch& b, const C
 void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticContext& ctx,
                                          std::span<const std::uint8_t> valid, const RiskCutoff& cutoff,
                                          std::span<const std::uint8_t> redo) {
-  const bool again = !redo.empty();
-  if (!again) {
-    risk_batch_ = nullptr;
-    risk_count_ = 0;
-    if (static_cast<std::size_t>(b.count) > risk_.size() ||
-        static_cast<std::size_t>(b.count) * static_cast<std::size_t>(b.steps) > p_step_.size() ||
-        ctx.world == nullptr) {
-      return;  // larger than configured: no risk known (the critic then scores 0)
-    }
-    arrivals_ = mark_arrivals(b, ctx, valid);
-  } else if (risk_batch_ != &b) {
-    return;
+  if (redo.empty() ? !prepare(b, ctx, valid) : risk_batch_ != &b) return;
+  evaluate(b, ctx, valid, cutoff, redo);
+}
+
+bool CollisionProbabilityCritic::prepare(const TrajectoryBatch& b, const CriticContext& ctx,
+                                         std::span<const std::uint8_t> valid) {
+  risk_batch_ = nullptr;
+  risk_count_ = 0;
+  if (static_cast<std::size_t>(b.count) > risk_.size() ||
+      static_cast<std::size_t>(b.count) * static_cast<std::size_t>(b.steps) > p_step_.size() || ctx.world == nullptr) {
+    return false;  // larger than configured: no risk known (the critic then scores 0)
   }
+  arrivals_ = mark_arrivals(b, ctx, valid);
+  const auto& world = *ctx.world;
+  const double age = to_seconds(ctx.rollout_start - world.people_stamp);
+  if (!world.people.empty() && !(age <= cfg_.max_age_s)) {
+    stats_.stale_people += world.people.size();
+    people_.predict({}, 0.0);
+  } else {
+    people_.predict(world.people, age);
+  }
+  return true;
+}
+
+void CollisionProbabilityCritic::evaluate(const TrajectoryBatch& b, const CriticContext& ctx,
+                                          std::span<const std::uint8_t> valid, const RiskCutoff& cutoff,
+                                          std::span<const std::uint8_t> redo) {
+  const bool again = !redo.empty();
   const auto& world = *ctx.world;
   const PoseCovariance P0 = capped(world.pose_cov, cfg_);
   const std::span<double> p_step(p_step_.data(), static_cast<std::size_t>(b.count) * static_cast<std::size_t>(b.steps));
   const std::span<double> p_beyond(p_beyond_.data(), static_cast<std::size_t>(b.count));
-  if (!again) {
-    const double age = to_seconds(ctx.rollout_start - world.people_stamp);
-    if (!world.people.empty() && !(age <= cfg_.max_age_s)) {
-      stats_.stale_people += world.people.size();
-      people_.predict({}, 0.0);
-    } else {
-      people_.predict(world.people, age);
-    }
-  }
   // Trajectories already rejected (e.g. by the footprint check) are not scored.
   // A bound on the whole horizon says nothing about the steps up to the goal: in full.
   const RiskCutoff cut = arrivals_ ? RiskCutoff{} : cutoff;
@@ -151,8 +158,9 @@ void CollisionProbabilityCritic::compute(const TrajectoryBatch& b, const CriticC
     if (obs.costmap_ok()) static_.accumulate(b, ctx.X_map_base, P0, obs, world.costmap, p_step, redo);
   }
   const bool step = cfg_.step_policy();
-  // Past a bound of 1 the step policy's risk is exactly 1 (it saturates).
-  const bool saturated = step && cutoff.above >= 1.0;
+  // Past a bound of 1 the step policy's risk is exactly 1 (it saturates); not so
+  // past a candidate's own bound.
+  const bool saturated = step && cutoff.above >= 1.0 && cutoff.each.empty();
   const double g = cfg_.step_discount;
   for (int i = 0; i < b.count; ++i) {
     const auto ui = static_cast<std::size_t>(i);
@@ -251,13 +259,83 @@ void CollisionProbabilityCritic::settle_least_risky(const TrajectoryBatch& b, co
   }
 }
 
+double CollisionProbabilityCritic::probe_bound(const TrajectoryBatch& b, const CriticContext& ctx,
+                                               std::span<const std::uint8_t> valid) {
+  // The probes: last cycle's choice (the same target with ramped rollouts), and
+  // the candidates the other critics like best.
+  constexpr int kBestByBase = 3;
+  const auto n = static_cast<std::size_t>(b.count);
+  const std::span<const double> base = ctx.base_cost;
+  std::fill(redo_.begin(), redo_.begin() + static_cast<std::ptrdiff_t>(n), std::uint8_t{0});
+  const auto last = static_cast<std::size_t>(last_best_);
+  if (last_best_ >= 0 && last < n && valid[last]) {
+    redo_[last] = 1;
+    ++stats_.probes;
+  }
+  for (int p = 0; p < kBestByBase; ++p) {
+    std::size_t lo = n;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (valid[i] && !redo_[i] && (lo == n || base[i] < base[lo])) lo = i;
+    }
+    if (lo == n) break;
+    redo_[lo] = 1;
+    ++stats_.probes;
+  }
+  const std::span<const std::uint8_t> probes(redo_.data(), n);
+  evaluate(b, ctx, valid, cutoff_at(cfg_.reject_above), probes);
+  const double w = weight();
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (probes[i] && !bound_[i] && risk_[i] <= cfg_.reject_above) best = std::min(best, base[i] + w * risk_[i]);
+  }
+  if (!std::isfinite(best)) return best;
+  // Past each_[i], candidate i costs more than `best` whatever else it holds. The
+  // probes keep only reject_above (their full values are the ones being matched).
+  for (std::size_t i = 0; i < n; ++i) {
+    each_[i] = probes[i] || !valid[i] ? std::numeric_limits<double>::infinity() : (best - base[i]) / w;
+  }
+  return best;
+}
+
 int CollisionProbabilityCritic::reject(const TrajectoryBatch& b, const CriticContext& ctx, std::span<std::uint8_t> valid) {
   ++stats_.calls;
   fallback_ = false;
+  if (!prepare(b, ctx, valid)) {
+    last_best_ = -1;
+    return 0;
+  }
   // With the early exit, the candidates cut short are rejected anyway when some
-  // other stays under the bound; the rest are exact.
-  compute(b, ctx, valid, cfg_.early_exit ? cutoff_at(cfg_.reject_above) : RiskCutoff{});
-  if (risk_batch_ != &b) return 0;
+  // other stays under the bound, or cost more than a probe that does; the rest
+  // are exact.
+  RiskCutoff cutoff = cfg_.early_exit ? cutoff_at(cfg_.reject_above) : RiskCutoff{};
+  const auto n = static_cast<std::size_t>(b.count);
+  // (Nobody around: the people's risk is 0 and nothing is worth probing.)
+  const bool bounded = cfg_.early_exit && cfg_.score_bound && !arrivals_ && weight() > 0.0 && b.count > 1 &&
+                       people_.people() > 0 && ctx.base_cost.size() >= n && n <= each_.size();
+  if (bounded && std::isfinite(probe_bound(b, ctx, valid))) {
+    cutoff.each = {each_.data(), n};
+    ++stats_.bounded_cycles;
+  }
+  evaluate(b, ctx, valid, cutoff, {});
+  const int rejected = drop_risky(b, ctx, valid);
+  // The planner's choice, if this critic's cost is the last one it adds: the
+  // first probe of the next cycle.
+  last_best_ = -1;
+  if (ctx.base_cost.size() >= n) {
+    const double w = weight();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!valid[i]) continue;
+      const auto best = static_cast<std::size_t>(last_best_);
+      if (last_best_ < 0 || ctx.base_cost[i] + w * risk_[i] < ctx.base_cost[best] + w * risk_[best]) {
+        last_best_ = static_cast<int>(i);
+      }
+    }
+  }
+  return rejected;
+}
+
+int CollisionProbabilityCritic::drop_risky(const TrajectoryBatch& b, const CriticContext& ctx,
+                                           std::span<std::uint8_t> valid) {
   int best = -1, candidates = 0, above = 0;
   const auto count = [&] {
     best = -1;

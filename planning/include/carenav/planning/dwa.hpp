@@ -120,6 +120,10 @@ class Planner {
   /// each ω target's unit-speed step displacements and headings (in unit_arcs_).
   void prepare_ramp(const Pose2& X_map_base, const Twist2& velocity);
   int score(const CriticContext& ctx);
+  /// CriticContext::base_cost for the one enabled critic that is not a pure cost,
+  /// when there is exactly one: the others' weighted costs (their raw costs kept for
+  /// score()). Empty otherwise.
+  std::span<const double> base_costs(const CriticContext& ctx);
   /// Runs every enabled critic's reject() on `batch`; returns the trajectories rejected.
   int apply_constraints(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<std::uint8_t> valid);
   /// The in-place rotation toward the path at rate w clears the obstacles and every
@@ -138,6 +142,8 @@ class Planner {
   TrajectoryBatch rotation_;   // the fallback's rotation in place, checked by the constraint critics
   CriticRegistry critics_;
   std::vector<double> raw_costs_;  // critics × count
+  std::vector<double> base_cost_;  // count: see base_costs()
+  bool pure_scored_ = false;       // raw_costs_ of the pure-cost critics already hold this cycle's
   std::vector<double> v_samples_;
   std::vector<double> w_samples_;
   std::vector<double> v_profile_;  ///< ramped rollouts: nv × steps speeds

@@ -60,10 +60,14 @@ struct PeopleCollisionConfig {
 /// remaining steps are not evaluated. Its p_step then stops at that step (a lower
 /// bound of the full risk, still above the bound) and p_beyond is 0. Under the
 /// step policy, whose risk saturates at 1, a cut with above ≥ 1 loses nothing.
+/// `each`, if not empty: per trajectory a bound of its own (the lower of the two
+/// applies); a trajectory whose bound is below 0 is not evaluated at all (cut
+/// before its first step, its values 0).
 struct RiskCutoff {
   double above = std::numeric_limits<double>::infinity();  ///< stop once the risk > above
   bool step_policy = true;   ///< risk Σ_k γ^k P_k, else 1 − Π_k (1 − P_k)
   double discount = 1.0;     ///< γ of the step policy
+  std::span<const double> each;  ///< per trajectory of the batch (size ≥ count), or empty
 };
 
 class PeopleCollisionModel {
@@ -92,6 +96,10 @@ class PeopleCollisionModel {
   /// empty: evaluate again just the trajectories i with redo[i] ≠ 0 (of `only`) after
   /// a call with the same batch, people and `only`, leaving the others' values as
   /// they are; theirs come out bit-identical to that first call's without a cut.
+  /// Right after predict(), with no call on this batch in between, `redo` instead
+  /// evaluates just those trajectories from their first step (a probe), with the
+  /// values a call without `redo` gives them; the call without `redo` that follows
+  /// it, on the same batch and `only`, reuses its poses.
   /// Real-time safe.
   void evaluate(const TrajectoryBatch& batch, const Pose2& start, const PoseCovariance& P0, double robot_radius,
                 bool unexplored, std::span<double> p_step, std::span<double> p_beyond,
@@ -133,7 +141,7 @@ class PeopleCollisionModel {
   /// One chunk of the batch's trajectories: idx[0 .. n).
   void evaluate_chunk(const TrajectoryBatch& b, const int* idx, int n, const Pose2& start, const PoseCovariance& P0,
                       double robot_radius, bool unexplored, const RiskCutoff& cutoff,
-                      std::span<const std::uint8_t> redo, bool resume, std::span<double> p_step,
+                      std::span<const std::uint8_t> redo, bool resume, bool posed, std::span<double> p_step,
                       std::span<double> p_beyond);
   /// The probability at the earliest contact beyond the horizon of trajectory i.
   double beyond_probability(const TrajectoryBatch& b, int i, const Pose2& start, const PoseCovariance& P0,
@@ -163,6 +171,7 @@ class PeopleCollisionModel {
   std::vector<int> chunk_index_;  ///< the chunk's trajectory indices
   std::vector<int> active_;       ///< chunk positions still evaluated (RiskCutoff)
   std::vector<double> partial_;   ///< per chunk position: the policy's risk so far
+  std::vector<double> limit_;     ///< per chunk position: its RiskCutoff bound (with the margin)
   std::vector<std::uint8_t> cut_;  ///< per trajectory: stopped early (was_cut)
   std::vector<int> cut_step_;      ///< per trajectory: the step it was stopped at
   std::vector<int> cut_person_;    ///< per trajectory: within that step, after this person (−1: after the step)
@@ -170,6 +179,8 @@ class PeopleCollisionModel {
   std::vector<std::uint8_t> crossed_;    ///< per chunk position: past the bound within the current step
   std::vector<int> first_, pending_;  ///< resume: per chunk position its first step; those not yet active
   const TrajectoryBatch* resumable_ = nullptr;  ///< the batch whose single chunk the arrays hold
+  const TrajectoryBatch* probed_ = nullptr;     ///< the batch the last call probed (its poses are in the chunk)
+  bool built_ = false;                          ///< the current call filled the chunk's poses
   std::vector<double> acc_;       ///< mixture: one person's disc mass per trajectory of the chunk
   std::vector<double> box_;  ///< per step: x0, y0, x1, y1, σ_max of the robot
   double z_negligible_ = 0.0;  ///< the strip bound's z for negligible_probability

@@ -11,6 +11,7 @@ class ClearanceCritic final : public Critic {
   static constexpr const char* kName = "clearance";
   ClearanceCritic(double weight, double saturation) : Critic(kName, weight), saturation_(saturation) {}
   void score(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<double> cost) const override;
+  bool pure_cost() const override { return true; }
 
  private:
   double saturation_;

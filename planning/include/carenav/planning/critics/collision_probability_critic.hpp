@@ -41,6 +41,13 @@ struct CollisionProbabilityConfig {
   /// kept candidates' risks are those of the full evaluation; false evaluates every
   /// candidate in full (the reference, for checks and timing).
   bool early_exit = true;
+  /// With early_exit, when the planner knows the other critics' costs before this
+  /// one's (CriticContext::base_cost): also stop a candidate once its total cost
+  /// provably exceeds that of one already evaluated (a few probes first: the last
+  /// cycle's choice and the best by the other critics). The command chosen is the
+  /// full evaluation's; a candidate stopped so keeps a lower bound of its risk and
+  /// may stay valid where the full evaluation would reject it (it is not chosen).
+  bool score_bound = true;
   /// A candidate that comes within the goal tolerance counts the risk of its steps up to
   /// there only (and none beyond the horizon): the planner stops the robot at the goal,
   /// the arc past it is never driven. Without it, a goal beside a standing person is
@@ -89,6 +96,8 @@ class CollisionProbabilityCritic final : public Critic {
     std::uint64_t slowest_only = 0;    ///< of those, cycles where every candidate was within the margin: only the slowest were needed
     std::uint64_t goal_cycles = 0;     ///< cycles in which some candidate reached the goal (until_goal: evaluated in full)
     std::uint64_t goal_trajectories = 0;  ///< candidates whose risk ended at the goal
+    std::uint64_t bounded_cycles = 0;  ///< cycles with a finite score bound (score_bound)
+    std::uint64_t probes = 0;          ///< candidates evaluated first, for the score bound
   };
   const Stats& stats() const { return stats_; }
 
@@ -98,6 +107,18 @@ class CollisionProbabilityCritic final : public Critic {
   /// again, just the trajectories marked there.
   void compute(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid,
                const RiskCutoff& cutoff, std::span<const std::uint8_t> redo = {});
+  /// compute()'s first part for a new batch: arrivals, people's prediction. False
+  /// when no risk can be known (the critic then scores 0).
+  bool prepare(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid);
+  /// The risks of `valid` (of `redo` only, if not empty), prepare() done.
+  void evaluate(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid,
+                const RiskCutoff& cutoff, std::span<const std::uint8_t> redo);
+  /// score_bound: evaluates the probes and returns the lowest total cost of those
+  /// within reject_above (∞ if none), each_ set to every candidate's risk bound.
+  /// Rejects the candidates above reject_above, or applies the safety rule when
+  /// every one is (settling cut candidates first); returns how many it rejected.
+  int drop_risky(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<std::uint8_t> valid);
+  double probe_bound(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid);
   RiskCutoff cutoff_at(double above) const;
   /// until_goal: arrive_[i] = the first step of trajectory i within the goal
   /// tolerance (steps if none). True if any arrives.
@@ -112,7 +133,9 @@ class CollisionProbabilityCritic final : public Critic {
   StaticCollisionModel static_;
   std::vector<double> p_step_, p_beyond_, risk_;
   std::vector<std::uint8_t> bound_;  ///< per trajectory: risk_ is only a lower bound (cut)
-  std::vector<std::uint8_t> redo_;   ///< settle_least_risky's selection
+  std::vector<std::uint8_t> redo_;   ///< settle_least_risky's selection, and the probes
+  std::vector<double> each_;         ///< score_bound: per candidate, the risk past which it cannot win
+  int last_best_ = -1;               ///< score_bound: the candidate this critic's costs chose last cycle
   std::vector<int> arrive_;          ///< per trajectory: the step that reaches the goal (until_goal)
   bool arrivals_ = false;            ///< some candidate of the batch reaches the goal
   int risk_count_ = 0;

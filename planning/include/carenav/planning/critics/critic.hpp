@@ -41,6 +41,11 @@ struct CriticContext {
   /// rollout_start + (k+1)·dt. The planner rolls out from where the robot will be
   /// when the command takes effect, so this is later than `now`.
   TimeNs rollout_start = 0;
+  /// Per candidate, the weighted sum of every other enabled critic's cost, known
+  /// before the constraints when all of those are pure costs (Critic::pure_cost());
+  /// else empty. Lets the one constraint left stop evaluating a candidate once it
+  /// provably costs more than another (CollisionProbabilityCritic's score bound).
+  std::span<const double> base_cost;
 };
 
 class Critic {
@@ -69,6 +74,10 @@ class Critic {
   /// risky: one of the least risky kept); the planner then reports
   /// PlanStatus::MinRisk. Real-time safe.
   virtual bool safety_fallback() const { return false; }
+
+  /// True when reject() forbids nothing and score() depends on the batch and the
+  /// context only, so the planner may score it before the constraints. Real-time safe.
+  virtual bool pure_cost() const { return false; }
 
   const std::string& name() const { return name_; }
   double weight() const { return weight_; }

@@ -12,6 +12,7 @@ class HeadingCritic final : public Critic {
   static constexpr const char* kName = "heading";
   explicit HeadingCritic(double weight) : Critic(kName, weight) {}
   void score(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<double> cost) const override;
+  bool pure_cost() const override { return true; }
 };
 
 }  // namespace carenav::planning

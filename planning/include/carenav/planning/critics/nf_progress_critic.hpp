@@ -13,6 +13,7 @@ class NfProgressCritic final : public Critic {
   NfProgressCritic(double weight, double scale, double unreachable_cost)
       : Critic(kName, weight), inv_scale_(1.0 / scale), unreachable_cost_(unreachable_cost) {}
   void score(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<double> cost) const override;
+  bool pure_cost() const override { return true; }
 
  private:
   double inv_scale_;

@@ -12,6 +12,7 @@ class OscillationCritic final : public Critic {
   OscillationCritic(double weight, double v_epsilon, double w_epsilon)
       : Critic(kName, weight), v_eps_(v_epsilon), w_eps_(w_epsilon) {}
   void score(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<double> cost) const override;
+  bool pure_cost() const override { return true; }
 
  private:
   double v_eps_;

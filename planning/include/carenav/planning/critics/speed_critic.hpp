@@ -10,6 +10,7 @@ class SpeedCritic final : public Critic {
   static constexpr const char* kName = "speed";
   SpeedCritic(double weight, double v_max) : Critic(kName, weight), v_max_(v_max), inv_v_max_(1.0 / v_max) {}
   void score(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<double> cost) const override;
+  bool pure_cost() const override { return true; }
 
  private:
   double v_max_;
