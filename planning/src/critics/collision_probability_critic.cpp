@@ -240,10 +240,40 @@ void CollisionProbabilityCritic::settle_least_risky(const TrajectoryBatch& b, co
       return;
     }
   }
-  // Otherwise the lowest bound first, in full: an upper bound of the least risk.
-  // Then every cut candidate whose bound lies within the margin of it, stopped
-  // past that limit: the least risky and those within the margin of it are then
-  // all exact (the least risk can only have gone down), the rest provably beyond.
+  // Otherwise a few likely least risky ones first, in full: last cycle's choice
+  // and those that crossed the bound latest (the first pass cut them all just
+  // past it, so their bounds alone do not tell them apart). The tighter this
+  // upper bound of the least risk, the sooner the others stop below.
+  constexpr int kSeeds = 4;
+  std::fill(redo_.begin(), redo_.begin() + static_cast<std::ptrdiff_t>(n), std::uint8_t{0});
+  bool seeded = false;
+  const auto last = static_cast<std::size_t>(last_best_);
+  if (last_best_ >= 0 && last < n && valid[last] && bound_[last]) {
+    redo_[last] = 1;
+    seeded = true;
+  }
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    std::size_t late = n;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!valid[i] || !bound_[i] || redo_[i]) continue;
+      const int step = people_.cut_step(static_cast<int>(i));
+      if (late == n || step > people_.cut_step(static_cast<int>(late)) ||
+          (step == people_.cut_step(static_cast<int>(late)) && risk_[i] < risk_[late])) {
+        late = i;
+      }
+    }
+    if (late == n) break;
+    redo_[late] = 1;
+    seeded = true;
+  }
+  if (seeded) {
+    for (std::size_t i = 0; i < n; ++i) stats_.resumed += redo_[i];
+    compute(b, ctx, valid, cutoff_at(1.0), redo);
+  }
+  // Then the lowest bound, in full, if it is below those. Then every cut candidate
+  // whose bound lies within the margin of the least, stopped past that limit: the
+  // least risky and those within the margin of it are then all exact (the least
+  // risk can only have gone down), the rest provably beyond.
   std::size_t lo = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (valid[i] && (!valid[lo] || risk_[i] < risk_[lo])) lo = i;

@@ -130,6 +130,8 @@ class PeopleCollisionModel {
   bool was_cut(int i) const {
     return i >= 0 && static_cast<std::size_t>(i) < cut_.size() && cut_[static_cast<std::size_t>(i)] != 0;
   }
+  /// The step at which trajectory i was stopped (−1 if it was not).
+  int cut_step(int i) const { return was_cut(i) ? cut_step_[static_cast<std::size_t>(i)] : -1; }
 
  private:
   IntentionMoments moments_at(double t) const;
