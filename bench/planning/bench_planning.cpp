@@ -113,7 +113,7 @@ double thread_cpu_us() {
 }
 
 /// The whole cycle with people, for the people-aware variants side by side: arg 0
-/// the variant (0 gdwa, 1 gdwa-mo, 2 pa, 3 pa step policy without unexplored times),
+/// the variant (0 gdwa, 1 gdwa-mo, 2 pa, 3 pa step policy without unexplored times, 4–7 below),
 /// arg 1 the people, scattered 1.2–8 m around the robot, walking at up to 1.5 m/s
 /// (K = 20 β samples, 15 × 21 commands, 30 steps), arg 2 the scene. Thread CPU time
 /// per cycle: median and p99.
@@ -127,7 +127,8 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
   // exit (every candidate in full, the reference the early exit must match).
   // 5: pa with constant rollouts (the classic DWA's; pa's default is ramped).
   // 6: pa without the score bound (the early exit at reject_above only).
-  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa", "pa", "pa"};
+  // 7: pa with its defaults before 2026-12-25 (step policy, weight 2, braking rule).
+  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa", "pa", "pa", "pa"};
   const bool open = state.range(2) == 1;
   const auto map = open ? hall_map() : ward_map();
   PlannerConfig cfg;
@@ -139,6 +140,11 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
   cfg.collision_probability.early_exit = state.range(0) != 4;
   if (state.range(0) == 5) cfg.dwa.rollout = "constant";
   cfg.collision_probability.score_bound = state.range(0) != 6;
+  if (state.range(0) == 7) {
+    cfg.collision_probability.policy = "step";
+    cfg.collision_probability.weight = 2.0;
+    cfg.collision_probability.fallback_margin = 0.1;
+  }
   Planner planner(map, cfg);
   if (!planner.set_goal({37.0, 10.0})) state.SkipWithError("goal refused");
   const Eigen::Vector2d base(10.0, 10.0);
@@ -197,12 +203,12 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     // Cycles with a finite score bound (a probe within reject_above).
     state.counters["bounded"] = static_cast<double>(c->stats().bounded_cycles) / i;
   }
-  state.SetLabel(std::string(cfg.variant) + (state.range(0) == 3 ? " step/no-unexplored" : "") +
-                 (state.range(0) == 4 ? " full evaluation" : "") + (state.range(0) == 5 ? " constant rollouts" : "") + (state.range(0) == 6 ? " no score bound" : "") +
-                 (open ? " open hall" : " corridor"));
+  static const char* kLabels[] = {"",  "", "", " step/no-unexplored", " full evaluation", " constant rollouts",
+                                  " no score bound", " previous defaults"};
+  state.SetLabel(std::string(cfg.variant) + kLabels[state.range(0)] + (open ? " open hall" : " corridor"));
 }
 BENCHMARK(BM_PlannerCyclePeople)
-    ->ArgsProduct({{0, 1, 2, 3, 4, 5, 6}, {0, 10, 30, 60, 100}, {0, 1}})
+    ->ArgsProduct({{0, 1, 2, 3, 4, 5, 6, 7}, {0, 10, 30, 60, 100}, {0, 1}})
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(0.5);
 
