@@ -69,13 +69,13 @@ planner:
   variant: gdwa            # gdwa | gdwa-mo (also avoids people predicted at constant velocity) | pa (collision probability,
                            # β marginalised) | pa-beta (fixed β); people from perception (tracker or oracle)
   # collision_probability:  # pa / pa-beta (README: planner.collision_probability), defaults:
-  #   policy: step          # step: discounted Σ γ^k P_k | trajectory: 1 − Π(1 − P_k)
+  #   policy: trajectory    # trajectory: 1 − Π(1 − P_k) | step: discounted Σ γ^k P_k
   #   unexplored: true      # add the probability at the earliest contact beyond the horizon
   #   static_obstacles: true
-  #   weight: 2.0
+  #   weight: 1.0
   #   step_discount: 0.9
   #   reject_above: 0.5     # riskier candidates are rejected; if all are, the safety rule (status min_risk):
-  #   fallback_margin: 0.1  #   keeps the slowest candidate within this risk of the least risky one
+  #   fallback_margin: 0.0  #   keeps the slowest candidate within this risk of the least risky one (0: the least risky)
   #   early_exit: true      # stop on candidates certain to be rejected (same decisions; false: all in full)
   #   score_bound: true     # with early_exit, also on candidates certain to cost more than one evaluated (same choice)
   #   beta: 0.61            # 1/s, pa-beta only (thesis: 0.61 and 1.59)

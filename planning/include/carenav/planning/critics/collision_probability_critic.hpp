@@ -8,9 +8,9 @@
 // where P_beyond is the probability at the earliest later contact (unexplored times,
 // switchable); with until_goal, a candidate that reaches the goal counts its steps up
 // to arrival only (the robot stops there). reject() removes candidates whose risk
-// exceeds reject_above; when every candidate does, the safety rule keeps one of the
-// least risky (the slowest within fallback_margin of the minimum: it slows or stops
-// the robot) and reports it (safety_fallback(), PlanStatus::MinRisk).
+// exceeds reject_above; when every candidate does, the safety rule keeps the least
+// risky (with fallback_margin > 0, the slowest within that margin of the minimum) and
+// reports it (safety_fallback(), PlanStatus::MinRisk).
 #include <cstdint>
 #include <span>
 #include <string>
@@ -27,15 +27,17 @@ namespace carenav::planning {
 /// planner.collision_probability.*
 struct CollisionProbabilityConfig {
   // Defaults: the best setting of the ones tried in the scenario suite (README).
-  std::string policy = "step";        ///< trajectory | step
+  std::string policy = "trajectory";  ///< trajectory | step
   bool unexplored = true;             ///< add the probability at the earliest contact beyond the horizon
   bool static_obstacles = true;       ///< fold in the static obstacles' probability (sigma points)
-  double weight = 2.0;                ///< critic weight (the other critics are about [0, 1])
+  double weight = 1.0;                ///< critic weight (the other critics are about [0, 1])
   double step_discount = 0.9;         ///< γ per step of the step policy
   double reject_above = 0.5;          ///< candidates with a higher risk are rejected (1: never)
   /// Safety rule: of the candidates within this much risk of the least risky one,
-  /// the slowest is kept (braking is the predictable choice; 0: the least risky).
-  double fallback_margin = 0.1;
+  /// the slowest is kept (braking first). 0: the least risky, the command that
+  /// minimises the risk; it may drive away, where stopping gets the robot hit by
+  /// people who do not see it (a standing robot in the crowded hall, README).
+  double fallback_margin = 0.0;
   /// Stop evaluating a candidate once its risk is certain to exceed reject_above
   /// (and, under the safety rule, to be out of the running). The decisions and the
   /// kept candidates' risks are those of the full evaluation; false evaluates every
