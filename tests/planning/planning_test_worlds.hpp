@@ -7,6 +7,7 @@
 
 #include "carenav/core/grid.hpp"
 #include "carenav/estimation/local_costmap.hpp"
+#include "carenav/estimation/world_snapshot.hpp"
 #include "carenav/planning/distance_transform.hpp"
 
 namespace carenav::planning::test {
@@ -90,6 +91,20 @@ inline void finalise(estimation::LocalCostmap& cm, double inscribed = 0.3) {
     if (lethal[i]) continue;
     cm.cost[i] = static_cast<double>(dm) <= inscribed + 1e-6 ? estimation::kCostInscribed : estimation::kCostFree;
   }
+}
+
+
+/// A snapshot at pose X with velocity v in free space: a valid pose with covariance
+/// pose_var · I, a free 8 m costmap around X (no people).
+inline estimation::WorldSnapshot open_world(const Pose2& X, const Twist2& v, double pose_var) {
+  estimation::WorldSnapshot w;
+  w.pose_valid = true;
+  w.X_map_base = X;
+  w.velocity = v;
+  w.pose_cov = PoseCovariance::Identity() * pose_var;
+  w.costmap = make_costmap(X.translation(), 8.0);
+  finalise(w.costmap, 0.3);
+  return w;
 }
 
 }  // namespace carenav::planning::test

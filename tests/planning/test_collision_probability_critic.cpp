@@ -372,16 +372,7 @@ struct PaCorridor : ::testing::Test {
     c.variant = variant;
     return c;
   }
-  estimation::WorldSnapshot world(const Pose2& X, const Twist2& v) const {
-    estimation::WorldSnapshot w;
-    w.pose_valid = true;
-    w.X_map_base = X;
-    w.velocity = v;
-    w.pose_cov = PoseCovariance::Identity() * 1e-4;
-    w.costmap = test::make_costmap(X.translation(), 8.0);
-    test::finalise(w.costmap, 0.3);
-    return w;
-  }
+  estimation::WorldSnapshot world(const Pose2& X, const Twist2& v) const { return test::open_world(X, v, 1e-4); }
   static PersonEstimate person(double x, double y, double vx, double vy) {
     PersonEstimate p;
     p.p_map = {x, y};

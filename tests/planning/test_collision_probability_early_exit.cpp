@@ -280,13 +280,7 @@ TEST(CollisionProbabilityScoreBound, PlannerDrivesTheSameThroughACrowd) {
     Twist2 v{0.0, 0.0};
     std::uint64_t bounded = 0;
     for (int cycle = 0; cycle < 80; ++cycle) {
-      estimation::WorldSnapshot w;
-      w.pose_valid = true;
-      w.X_map_base = X;
-      w.velocity = v;
-      w.pose_cov = PoseCovariance::Identity() * 4e-4;
-      w.costmap = test::make_costmap(X.translation(), 8.0);
-      test::finalise(w.costmap, 0.3);
+      estimation::WorldSnapshot w = test::open_world(X, v, 4e-4);
       for (auto& p : people) {
         p.p_map += 0.1 * p.v_map;
         if (p.p_map.y() < 0.5 || p.p_map.y() > 9.5) p.v_map.y() = -p.v_map.y();
