@@ -93,7 +93,6 @@ inline void finalise(estimation::LocalCostmap& cm, double inscribed = 0.3) {
   }
 }
 
-
 /// A snapshot at pose X with velocity v in free space: a valid pose with covariance
 /// pose_var · I, a free 8 m costmap around X (no people).
 inline estimation::WorldSnapshot open_world(const Pose2& X, const Twist2& v, double pose_var) {

@@ -11,6 +11,29 @@ namespace {
 
 bool positive(double x) { return std::isfinite(x) && x > 0.0; }
 
+/// Marks (in a zeroed `mark`) candidate `last` if eligible, then up to k more
+/// eligible ones, each the best of the rest by `better(i, j)`; returns how many.
+/// The probes and the safety rule's seeds: last cycle's choice and a few likely ones.
+template <class Eligible, class Better>
+int mark_last_and_best(std::span<std::uint8_t> mark, int last, int k, Eligible eligible, Better better) {
+  const std::size_t n = mark.size();
+  int marked = 0;
+  if (last >= 0 && static_cast<std::size_t>(last) < n && eligible(static_cast<std::size_t>(last))) {
+    mark[static_cast<std::size_t>(last)] = 1;
+    ++marked;
+  }
+  for (int p = 0; p < k; ++p) {
+    std::size_t top = n;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!mark[i] && eligible(i) && (top == n || better(i, top))) top = i;
+    }
+    if (top == n) break;
+    mark[top] = 1;
+    ++marked;
+  }
+  return marked;
+}
+
 const CollisionProbabilityConfig& checked(const CollisionProbabilityConfig& c, int max_trajectories, int steps) {
   Validator v("collision_probability");
   c.validate(v);
@@ -246,28 +269,12 @@ void CollisionProbabilityCritic::settle_least_risky(const TrajectoryBatch& b, co
   // upper bound of the least risk, the sooner the others stop below.
   constexpr int kSeeds = 4;
   std::fill(redo_.begin(), redo_.begin() + static_cast<std::ptrdiff_t>(n), std::uint8_t{0});
-  bool seeded = false;
-  const auto last = static_cast<std::size_t>(last_best_);
-  if (last_best_ >= 0 && last < n && valid[last] && bound_[last]) {
-    redo_[last] = 1;
-    seeded = true;
-  }
-  for (int seed = 0; seed < kSeeds; ++seed) {
-    std::size_t late = n;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!valid[i] || !bound_[i] || redo_[i]) continue;
-      const int step = people_.cut_step(static_cast<int>(i));
-      if (late == n || step > people_.cut_step(static_cast<int>(late)) ||
-          (step == people_.cut_step(static_cast<int>(late)) && risk_[i] < risk_[late])) {
-        late = i;
-      }
-    }
-    if (late == n) break;
-    redo_[late] = 1;
-    seeded = true;
-  }
-  if (seeded) {
-    for (std::size_t i = 0; i < n; ++i) stats_.resumed += redo_[i];
+  const auto step = [&](std::size_t i) { return people_.cut_step(static_cast<int>(i)); };
+  const int seeds = mark_last_and_best(
+      {redo_.data(), n}, last_best_, kSeeds, [&](std::size_t i) { return valid[i] && bound_[i]; },
+      [&](std::size_t i, std::size_t j) { return step(i) > step(j) || (step(i) == step(j) && risk_[i] < risk_[j]); });
+  if (seeds > 0) {
+    stats_.resumed += static_cast<std::uint64_t>(seeds);
     compute(b, ctx, valid, cutoff_at(1.0), redo);
   }
   // Then the lowest bound, in full, if it is below those. Then every cut candidate
@@ -297,20 +304,9 @@ double CollisionProbabilityCritic::probe_bound(const TrajectoryBatch& b, const C
   const auto n = static_cast<std::size_t>(b.count);
   const std::span<const double> base = ctx.base_cost;
   std::fill(redo_.begin(), redo_.begin() + static_cast<std::ptrdiff_t>(n), std::uint8_t{0});
-  const auto last = static_cast<std::size_t>(last_best_);
-  if (last_best_ >= 0 && last < n && valid[last]) {
-    redo_[last] = 1;
-    ++stats_.probes;
-  }
-  for (int p = 0; p < kBestByBase; ++p) {
-    std::size_t lo = n;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (valid[i] && !redo_[i] && (lo == n || base[i] < base[lo])) lo = i;
-    }
-    if (lo == n) break;
-    redo_[lo] = 1;
-    ++stats_.probes;
-  }
+  stats_.probes += static_cast<std::uint64_t>(mark_last_and_best(
+      {redo_.data(), n}, last_best_, kBestByBase, [&](std::size_t i) { return valid[i] != 0; },
+      [&](std::size_t i, std::size_t j) { return base[i] < base[j]; }));
   const std::span<const std::uint8_t> probes(redo_.data(), n);
   evaluate(b, ctx, valid, cutoff_at(cfg_.reject_above), probes);
   const double w = weight();
