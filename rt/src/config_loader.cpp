@@ -303,6 +303,9 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     o.get("beta_prior_scale", q.prior.scale);
     o.get("beta_samples", q.prior.samples);
     o.get("q", q.q);
+    o.get("q_standing", q.q_standing);
+    o.get("standing_speed", q.standing_speed);
+    o.get("walking_speed", q.walking_speed);
     o.get("mixture", q.mixture);
     o.get("negligible_probability", q.negligible_probability);
     o.get("max_person_speed", q.max_person_speed);

@@ -243,9 +243,73 @@ TEST_F(MotionFiles, UsageErrors) {
   ASSERT_TRUE(c);
   EXPECT_EQ(c->data.size(), 2u);
   EXPECT_EQ(c->config.prior.samples, 50);
+  const auto prior = parse_motion_args({"--data", "a.csv", "--prior-shape", "2", "--prior-scale", "0.25"}, error);
+  ASSERT_TRUE(prior) << error;
+  EXPECT_EQ(prior->config.prior.shape, 2.0);
+  EXPECT_EQ(prior->config.prior.scale, 0.25);
+  EXPECT_FALSE(parse_motion_args({"--data", "a.csv", "--prior-scale", "0"}, error));
+  const auto bins = parse_motion_args({"--data", "a.csv", "--speed-bins", "0.1,0.5,1.2"}, error);
+  ASSERT_TRUE(bins) << error;
+  EXPECT_EQ(bins->config.speed_bins, (std::vector<double>{0.1, 0.5, 1.2}));
+  for (const char* bad : {"0.5,0.1", "0.1,,0.5", "0,0.5", "0.1,x"}) {
+    EXPECT_FALSE(parse_motion_args({"--data", "a.csv", "--speed-bins", bad}, error)) << bad;
+    EXPECT_NE(error.find("--speed-bins"), std::string::npos) << error;
+  }
   std::ostringstream out, err;
   EXPECT_EQ(run_motion_command({"--data", (dir_ / "missing.csv").string(), "--quiet"}, out, err), kExitUsage);
   EXPECT_NE(err.str().find("missing.csv"), std::string::npos);
+}
+
+TEST_F(MotionFiles, PooledFitBySpeedSeparatesStandingPeopleFromWalkers) {
+  // One file of OU walkers (q = 0.3), one of people standing still (1 mm
+  // jitter): the fit per speed bin gives the standing bin a far smaller q than
+  // the walkers', and the bins share out every pair of the pooled fit.
+  auto csv_of = [](const std::vector<Trajectory>& tracks) {
+    std::ostringstream os;
+    os << "t_s,id,x_m,y_m\n";
+    for (const auto& tr : tracks) {
+      for (std::size_t i = 0; i < tr.t.size(); ++i) os << tr.t[i] << "," << tr.id << "," << tr.p[i].x() << "," << tr.p[i].y() << "\n";
+    }
+    return os.str();
+  };
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> z;
+  std::vector<Trajectory> standing;
+  for (int n = 0; n < 40; ++n) {
+    Trajectory tr;
+    tr.id = n;
+    const Eigen::Vector2d at(z(rng) * 4.0, z(rng) * 4.0);
+    for (int i = 0; i < 30; ++i) {
+      tr.t.push_back(0.4 * i);
+      tr.p.push_back(at + 0.001 * Eigen::Vector2d(z(rng), z(rng)));
+    }
+    standing.push_back(std::move(tr));
+  }
+  const fs::path walkers = write("walkers.csv", csv_of(ou_tracks(0.61, 0.3, 0.4, 60, 30, 0.01, 11)));
+  const fs::path still = write("standing.csv", csv_of(standing));
+  MotionEvalConfig cfg;
+  cfg.speed_bins = {0.1, 0.6};
+  const MotionResult r = evaluate_motion({walkers, still}, cfg);
+  const PooledFit* marginal = nullptr;
+  for (const auto& p : r.pooled) {
+    if (p.model == "marginal") marginal = &p;
+  }
+  ASSERT_NE(marginal, nullptr);
+  ASSERT_EQ(marginal->by_speed.size(), 3u);
+  std::size_t n = 0;
+  for (const auto& b : marginal->by_speed) n += b.pairs;
+  EXPECT_EQ(n, marginal->pairs);
+  const SpeedBinFit& slow = marginal->by_speed[0];
+  const SpeedBinFit& fast = marginal->by_speed[2];
+  EXPECT_EQ(slow.lo, 0.0);
+  EXPECT_EQ(slow.hi, 0.1);
+  EXPECT_TRUE(std::isinf(fast.hi));
+  ASSERT_GT(slow.pairs, 1000u);
+  ASSERT_GT(fast.pairs, 1000u);
+  EXPECT_LT(slow.q_fit, 0.01 * fast.q_fit) << slow.q_fit << " vs " << fast.q_fit;
+  EXPECT_LE(slow.nll_fit, slow.nll_default);
+  // The report carries the table.
+  EXPECT_NE(motion_markdown(r, {}).find("Pooled q by the filtered speed"), std::string::npos);
 }
 
 TEST_F(MotionFiles, AnyFileInTheFormatRunsEndToEnd) {

@@ -276,7 +276,7 @@ TEST(PeopleCollision, StepProbabilityIsTheDiscMassOfTheCombinedGaussian) {
   PeopleCollisionConfig cfg;
   cfg.intention = PeopleCollisionConfig::Intention::kFixedBeta;
   cfg.beta = 0.0;
-  cfg.q = 0.2;
+  cfg.q = cfg.q_standing = 0.2;  // the person stands: q_standing applies
   cfg.robot.alpha_trans = 0.0;
   cfg.robot.min_sigma_xy = 0.0;
   PeopleCollisionModel m(cfg, kSteps, kDt, 4);
@@ -291,6 +291,63 @@ TEST(PeopleCollision, StepProbabilityIsTheDiscMassOfTheCombinedGaussian) {
                       cfg.q * t * t * t / 3.0 * Eigen::Matrix2d::Identity();
   const double expected = gaussian_disc_probability(p.p_map - Eigen::Vector2d(b.x[b.at(0, k)], b.y[b.at(0, k)]), S, 0.55);
   EXPECT_NEAR(r.step[static_cast<std::size_t>(k)], expected, 1e-12);
+}
+
+TEST(PeopleCollision, NoiseDensityFollowsEachPersonsEstimatedSpeed) {
+  // q_standing up to standing_speed, q from walking_speed, linear between; the
+  // per-person density enters the predictions and the unexplored-time term.
+  PeopleCollisionConfig cfg;
+  cfg.intention = PeopleCollisionConfig::Intention::kFixedBeta;
+  cfg.beta = 0.61;
+  cfg.q = 0.3;
+  cfg.q_standing = 0.01;
+  cfg.standing_speed = 0.05;
+  cfg.walking_speed = 0.3;
+  EXPECT_EQ(cfg.q_at_speed(0.0), 0.01);
+  EXPECT_EQ(cfg.q_at_speed(0.05), 0.01);
+  EXPECT_NEAR(cfg.q_at_speed(0.175), 0.155, 1e-15);
+  EXPECT_EQ(cfg.q_at_speed(0.3), 0.3);
+  EXPECT_EQ(cfg.q_at_speed(2.0), 0.3);
+  PeopleCollisionModel m(cfg, kSteps, kDt, 4);
+  const std::vector<PersonEstimate> people{person(3.0, 1.0, 0.0, 0.0), person(3.0, -1.0, 0.0, 0.175),
+                                           person(-3.0, 0.0, 1.2, 0.0)};
+  m.predict(people, 0.0);
+  const double qs[] = {0.01, 0.155, 0.3};
+  for (int j = 0; j < 3; ++j) {
+    PersonState4 x;
+    x.p = people[static_cast<std::size_t>(j)].p_map;
+    x.v = people[static_cast<std::size_t>(j)].v_map;
+    x.cov = people[static_cast<std::size_t>(j)].cov;
+    for (int k : {0, 14, kSteps - 1}) {
+      const Gaussian2 want = predict_position_for_beta(x, (k + 1) * kDt, cfg.beta, qs[j]);
+      const Gaussian2 got = m.prediction(j, k);
+      EXPECT_NEAR((got.cov - want.cov).norm(), 0.0, 1e-12) << "person " << j << " step " << k;
+      EXPECT_NEAR((got.mean - want.mean).norm(), 0.0, 1e-12);
+    }
+  }
+  // One density for everyone when q_standing = q: the standing person spreads as the walker's q says.
+  PeopleCollisionConfig one = cfg;
+  one.q_standing = one.q;
+  PeopleCollisionModel m1(one, kSteps, kDt, 4);
+  m1.predict(people, 0.0);
+  EXPECT_GT(m1.prediction(0, kSteps - 1).cov(0, 0), m.prediction(0, kSteps - 1).cov(0, 0) + 0.1);
+  EXPECT_NEAR((m1.prediction(2, kSteps - 1).cov - m.prediction(2, kSteps - 1).cov).norm(), 0.0, 1e-15);
+}
+
+TEST(PeopleCollision, AStandingPersonsSmallerDensityLowersTheRiskOfPassingThem) {
+  // A person standing 0.9 m beside the straight path: with the walkers' q their
+  // spread late in the horizon reaches the path, with a standing q it does not.
+  PeopleCollisionConfig walker_q;
+  walker_q.q_standing = walker_q.q;
+  PeopleCollisionConfig standing_q;
+  standing_q.q_standing = 0.0;
+  PeopleCollisionModel mw(walker_q, kSteps, kDt, 2), ms(standing_q, kSteps, kDt, 2);
+  const auto b = three_commands(0.8);
+  const std::vector<PersonEstimate> p{person(1.8, 0.9, 0.0, 0.0)};
+  const Result rw = run(mw, b, p, true), rs = run(ms, b, p, true);
+  EXPECT_LT(rs.trajectory(0), rw.trajectory(0));
+  EXPECT_LT(rs.beyond[0], rw.beyond[0]);
+  EXPECT_GT(rs.trajectory(0), 0.0) << "the track's own covariance still spreads them";
 }
 
 TEST(PeopleCollision, FarPeopleAreRuledOutWithoutIntegrals) {
@@ -410,6 +467,15 @@ TEST(PeopleCollision, ConfigValidationNamesTheField) {
   ASSERT_EQ(v.issues().size(), 2u);
   EXPECT_EQ(v.issues()[0].key, "prior.samples");
   EXPECT_EQ(v.issues()[1].key, "q");
+  PeopleCollisionConfig speeds;
+  speeds.q_standing = std::numeric_limits<double>::quiet_NaN();
+  speeds.standing_speed = 0.4;
+  speeds.walking_speed = 0.4;
+  Validator vs;
+  speeds.validate(vs);
+  ASSERT_EQ(vs.issues().size(), 2u);
+  EXPECT_EQ(vs.issues()[0].key, "q_standing");
+  EXPECT_EQ(vs.issues()[1].key, "walking_speed");
 }
 
 }  // namespace

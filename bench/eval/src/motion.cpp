@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <string>
 
 #include <Eigen/Dense>
 
@@ -22,6 +24,7 @@ struct Pair {
   double s;               ///< noise factor (s³ or s)
   double t;               ///< s, time ahead
   double ade;             ///< m, mean displacement over steps 1..k
+  double speed;           ///< m/s, the filtered speed at the origin
   std::uint32_t track, origin, j;  ///< indices: track, origin sample, truth sample
   int k;
 };
@@ -37,6 +40,19 @@ double pair_nll(const Pair& p, double q) {
 double sum_nll(const std::vector<Pair>& pairs, double q) {
   double s = 0.0;
   for (const Pair& p : pairs) s += pair_nll(p, q);
+  return s;
+}
+
+/// Over the pairs with origin speed in [lo, hi): the summed NLL and their count.
+double sum_nll_in(const std::vector<Pair>& pairs, double q, double lo, double hi, std::size_t* n) {
+  double s = 0.0;
+  std::size_t c = 0;
+  for (const Pair& p : pairs) {
+    if (p.speed < lo || p.speed >= hi) continue;
+    s += pair_nll(p, q);
+    ++c;
+  }
+  if (n != nullptr) *n = c;
   return s;
 }
 
@@ -77,6 +93,10 @@ void MotionEvalConfig::validate(Validator& v) const {
   v.check(std::isfinite(q_max) && q_max > q_min, "q_max", q_max, "must be > q_min");
   v.nested("prior", prior);
   v.check(!models.empty(), "models", models.size(), "must name at least one model");
+  for (std::size_t i = 0; i < speed_bins.size(); ++i) {
+    v.check(std::isfinite(speed_bins[i]) && speed_bins[i] > (i == 0 ? 0.0 : speed_bins[i - 1]),
+            "speed_bins[" + std::to_string(i) + "]", speed_bins[i], "must be > 0 and increasing (m/s)");
+  }
   for (const auto& m : models) {
     v.check(std::isfinite(m.beta) && m.beta >= 0.0, "models." + m.name + ".beta", m.beta, "must be >= 0 (1/s)");
   }
@@ -228,7 +248,7 @@ FileResult evaluate_impl(const std::vector<hal::sim::Trajectory>& tracks, const 
           const Eigen::Vector2d d = tr.p[j] - g.mean;
           disp_sum[mi] += d.norm();
           pairs[mi].push_back({d.x(), d.y(), g.cov(0, 0), g.cov(0, 1), g.cov(1, 1), s, t,
-                               disp_sum[mi] / steps, static_cast<std::uint32_t>(ti),
+                               disp_sum[mi] / steps, x.v.norm(), static_cast<std::uint32_t>(ti),
                                static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), k});
         }
       }
@@ -335,6 +355,30 @@ MotionResult evaluate_motion(const std::vector<std::filesystem::path>& files, co
       pf.q_fit = fit_log_q(total, cfg.q_min, cfg.q_max);
       pf.nll_fit = total(pf.q_fit) / static_cast<double>(pf.pairs);
       pf.nll_default = total(cfg.default_q) / static_cast<double>(pf.pairs);
+    }
+    for (std::size_t b = 0; b <= cfg.speed_bins.size(); ++b) {
+      SpeedBinFit bf;
+      bf.lo = b == 0 ? 0.0 : cfg.speed_bins[b - 1];
+      bf.hi = b < cfg.speed_bins.size() ? cfg.speed_bins[b] : std::numeric_limits<double>::infinity();
+      const auto in_bin = [&](double q) {
+        double s = 0.0;
+        std::size_t n = 0;
+        for (const auto& per_model : kept) {
+          std::size_t c = 0;
+          if (mi < per_model.size()) s += sum_nll_in(per_model[mi], q, bf.lo, bf.hi, &c);
+          n += c;
+        }
+        bf.pairs = n;
+        return s;
+      };
+      in_bin(cfg.default_q);
+      if (bf.pairs > 0) {
+        bf.q_fit = fit_log_q(in_bin, cfg.q_min, cfg.q_max);
+        const double n = static_cast<double>(bf.pairs);
+        bf.nll_fit = in_bin(bf.q_fit) / n;
+        bf.nll_default = in_bin(cfg.default_q) / n;
+      }
+      pf.by_speed.push_back(bf);
     }
     r.pooled.push_back(pf);
   }

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <ostream>
 
@@ -12,6 +13,12 @@
 
 namespace carenav::eval {
 namespace {
+
+std::string fmt_default_q() {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", MotionEvalConfig{}.default_q);
+  return buf;
+}
 
 bool write_text(const std::filesystem::path& file, const std::string& text) {
   std::ofstream os(file, std::ios::binary);
@@ -36,8 +43,13 @@ std::string motion_usage() {
          "                     filter's innovation likelihood; 1.0 is the trackers' default\n"
          "  --min-obs N        observed samples before the first prediction (default 3)\n"
          "  --horizon S        longest prediction, s (default 4.8)\n"
-         "  --default-q Q      the planner's q to report beside the fit (default 0.3)\n"
+         "  --default-q Q      the planner's q to report beside the fit (default: the planner's, " +
+         fmt_default_q() + ")\n"
          "  --samples K        beta samples of the marginal model (default 20)\n"
+         "  --prior-shape K    shape of the marginal's Gamma prior on beta (default 1)\n"
+         "  --prior-scale S    its scale, 1/s (default 1; the prior mean of beta is K x S)\n"
+         "  --speed-bins A,B.. m/s, increasing: the pooled q is also fitted per bin of the filtered\n"
+         "                     speed at the origin (default 0.1,0.3,0.6,1,1.5)\n"
          "  --quiet            no table on stdout\n"
          "  --help             this text\n"
          "Exit status: 0 done, 2 usage error or bad data (file:line named), 1 output failure.\n";
@@ -102,6 +114,26 @@ std::optional<MotionCommand> parse_motion_args(const std::vector<std::string>& a
       if (!positive(c.config.default_q)) return std::nullopt;
     } else if (a == "--min-obs") {
       if (!integer(c.config.min_observed, 2, 1000)) return std::nullopt;
+    } else if (a == "--speed-bins") {
+      if (!value(v)) return std::nullopt;
+      c.config.speed_bins.clear();
+      std::size_t from = 0;
+      while (from <= v.size()) {
+        const std::size_t comma = std::min(v.find(',', from), v.size());
+        double edge = 0.0;
+        const std::string item = v.substr(from, comma - from);
+        if (!parse_number(item, edge) || edge <= 0.0 ||
+            (!c.config.speed_bins.empty() && edge <= c.config.speed_bins.back())) {
+          error = a + " " + v + ": must be positive speeds in increasing order, comma-separated (m/s)";
+          return std::nullopt;
+        }
+        c.config.speed_bins.push_back(edge);
+        from = comma + 1;
+      }
+    } else if (a == "--prior-shape") {
+      if (!positive(c.config.prior.shape)) return std::nullopt;
+    } else if (a == "--prior-scale") {
+      if (!positive(c.config.prior.scale)) return std::nullopt;
     } else if (a == "--samples") {
       if (!integer(c.config.prior.samples, 1, 1000)) return std::nullopt;
     } else {

@@ -211,8 +211,17 @@ std::string motion_json(const MotionResult& r, const std::vector<KStudyRow>& ks)
   j["files"] = std::move(files);
   Json pooled;
   for (const auto& p : r.pooled) {
+    Json bins = Json::array();
+    for (const auto& b : p.by_speed) {
+      bins.push_back({{"speed_from_m_s", b.lo},
+                      {"speed_below_m_s", std::isfinite(b.hi) ? Json(b.hi) : Json()},
+                      {"pairs", b.pairs},
+                      {"q_fit", num(b.q_fit)},
+                      {"nll_fit", num(b.nll_fit)},
+                      {"nll_default", num(b.nll_default)}});
+    }
     pooled[p.model] = {{"q_fit", num(p.q_fit)}, {"nll_fit", num(p.nll_fit)}, {"nll_default", num(p.nll_default)},
-                       {"pairs", p.pairs}};
+                       {"pairs", p.pairs}, {"by_speed", std::move(bins)}};
   }
   j["pooled"] = std::move(pooled);
   Json kj = Json::array();
@@ -272,6 +281,29 @@ std::string motion_markdown(const MotionResult& r, const std::vector<KStudyRow>&
     os << "\n";
   }
   os << "\n";
+
+  if (!r.pooled.empty() && !r.pooled[0].by_speed.empty()) {
+    os << "## Pooled q by the filtered speed at the origin (mean NLL at the bin's fit / at q = " << sig(c.default_q)
+       << ")\n\n| model |";
+    for (const auto& b : r.pooled[0].by_speed) {
+      os << " " << fmt(2, b.lo) << (std::isfinite(b.hi) ? "–" + fmt(2, b.hi) : "+") << " m/s |";
+    }
+    os << "\n|---|";
+    for (std::size_t i = 0; i < r.pooled[0].by_speed.size(); ++i) os << "--:|";
+    os << "\n";
+    for (const auto& p : r.pooled) {
+      os << "| " << p.model << " |";
+      for (const auto& b : p.by_speed) {
+        os << " " << (b.pairs == 0 ? std::string("–")
+                                   : qfit(b.q_fit) + " (" + fmt(2, b.nll_fit) + " / " + fmt(2, b.nll_default) + ")")
+           << " |";
+      }
+      os << "\n";
+    }
+    os << "| pairs |";
+    for (const auto& b : r.pooled[0].by_speed) os << " " << b.pairs << " |";
+    os << "\n\n";
+  }
 
   for (const auto& f : r.files) {
     os << "## " << f.name << "\n\n"

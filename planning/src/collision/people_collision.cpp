@@ -44,12 +44,23 @@ void PeopleCollisionConfig::validate(Validator& v) const {
   v.check(std::isfinite(beta) && beta >= 0.0, "beta", beta, "must be ≥ 0 (1/s)");
   v.nested("prior", prior);
   v.check(std::isfinite(q) && q >= 0.0, "q", q, "must be ≥ 0 (m²/s³)");
+  v.check(std::isfinite(q_standing) && q_standing >= 0.0, "q_standing", q_standing, "must be ≥ 0 (m²/s³)");
+  v.check(std::isfinite(standing_speed) && standing_speed >= 0.0, "standing_speed", standing_speed,
+          "must be ≥ 0 (m/s)");
+  v.check(std::isfinite(walking_speed) && walking_speed > standing_speed, "walking_speed", walking_speed,
+          "must be > standing_speed (m/s)");
   v.nested("robot", robot);
   v.check(std::isfinite(negligible_probability) && negligible_probability > 0.0 && negligible_probability <= 1e-3,
           "negligible_probability", negligible_probability, "must be in (0, 1e-3]");
   v.check(std::isfinite(max_person_speed) && max_person_speed > 0.0, "max_person_speed", max_person_speed, "must be > 0 (m/s)");
   v.check(std::isfinite(unexplored_max_s) && unexplored_max_s >= 0.0, "unexplored_max_s", unexplored_max_s, "must be ≥ 0 (s)");
   v.check(std::isfinite(max_speed_for_nan) && max_speed_for_nan > 0.0, "max_speed_for_nan", max_speed_for_nan, "must be > 0 (m/s)");
+}
+
+double PeopleCollisionConfig::q_at_speed(double speed) const {
+  if (!(speed > standing_speed)) return q_standing;
+  if (speed >= walking_speed) return q;
+  return q_standing + (q - q_standing) * (speed - standing_speed) / (walking_speed - standing_speed);
 }
 
 PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int steps, double dt, int max_people,
@@ -86,6 +97,7 @@ PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int
   table_ = &DiscMassTable::instance();
   state_.resize(static_cast<std::size_t>(max_people_));
   radius_.assign(static_cast<std::size_t>(max_people_), 0.0);
+  q_.assign(static_cast<std::size_t>(max_people_), cfg_.q);
   beyond_n_ = static_cast<std::size_t>(std::ceil(cfg_.unexplored_max_s / kBeyondStep)) + 2;
   beyond_.resize(beyond_n_ * static_cast<std::size_t>(comps_));
   step_moments_.resize(static_cast<std::size_t>(steps_) * static_cast<std::size_t>(comps_));
@@ -152,9 +164,10 @@ void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, doubl
     const auto uj = static_cast<std::size_t>(n_people_);
     state_[uj] = x;
     radius_[uj] = std::max(pe.radius, 0.0);
+    q_[uj] = cfg_.q_at_speed(x.v.norm());  // after the repair: v is finite
     for (int k = 0; k < steps_; ++k) {
       for (int c = 0; c < comps_; ++c) {
-        const Gaussian2 g = predict_position(x, step_moments_[static_cast<std::size_t>(k * comps_ + c)], cfg_.q);
+        const Gaussian2 g = predict_position(x, step_moments_[static_cast<std::size_t>(k * comps_ + c)], q_[uj]);
         const std::size_t a = at(n_people_, k, c);
         mx_[a] = g.mean.x();
         my_[a] = g.mean.y();
@@ -537,7 +550,8 @@ double PeopleCollisionModel::beyond_probability(const TrajectoryBatch& b, int i,
     // As within the horizon: a mixture's disc mass is its components' mean.
     double p = 0.0;
     for (int c = 0; c < comps_; ++c) {
-      const Gaussian2 g = predict_position(state_[static_cast<std::size_t>(j)], beyond_moments(tau, c), cfg_.q);
+      const Gaussian2 g = predict_position(state_[static_cast<std::size_t>(j)], beyond_moments(tau, c),
+                                           q_[static_cast<std::size_t>(j)]);
       const Eigen::Matrix2d S = g.cov + Sr;
       p += pair_probability(g.mean.x() - rx, g.mean.y() - ry, S(0, 0), 0.5 * (S(0, 1) + S(1, 0)), S(1, 1), R);
     }

@@ -85,7 +85,14 @@ void CollisionProbabilityConfig::validate(Validator& v) const {
   v.check(positive(max_pose_sigma_xy), "max_pose_sigma_xy", max_pose_sigma_xy, "must be finite and > 0 (m)");
   v.check(positive(max_pose_sigma_yaw), "max_pose_sigma_yaw", max_pose_sigma_yaw, "must be finite and > 0 (rad)");
   v.check(max_people >= 1 && max_people <= 4096, "max_people", max_people, "must be in [1, 4096]");
-  v.nested("people", people);
+  // The file has the people model's keys at this level, the prior's renamed
+  // (config_loader.cpp): an error names the key as written there.
+  v.nested_as(people, [](const std::string& key) -> std::string {
+    if (key == "prior.samples") return "beta_samples";
+    if (key.rfind("prior.", 0) == 0) return "beta_prior_" + key.substr(6);
+    if (key.rfind("robot.", 0) == 0) return key.substr(6);
+    return key;
+  });
 }
 
 CollisionProbabilityCritic::CollisionProbabilityCritic(const CollisionProbabilityConfig& cfg, bool marginal,

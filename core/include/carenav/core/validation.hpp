@@ -34,6 +34,17 @@ class Validator {
     s.validate(sub);
     for (auto& i : sub.issues_) issues_.push_back(std::move(i));
   }
+  /// Validates a struct whose fields the file spells differently (flattened into
+  /// this level or renamed): `file_key(field)` gives the file's key for each.
+  template <class S, class F>
+  void nested_as(const S& s, F&& file_key) {
+    Validator sub;
+    s.validate(sub);
+    for (auto& i : sub.issues_) {
+      i.key = qualify(file_key(i.key));
+      issues_.push_back(std::move(i));
+    }
+  }
   const std::vector<ConfigIssue>& issues() const { return issues_; }
   bool ok() const { return issues_.empty(); }
   std::string qualify(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }

@@ -51,6 +51,9 @@ struct MotionEvalConfig {
   double q_max = 1e2;
   planning::IntentionPriorConfig prior;  ///< Gamma(1, 1), K = 20
   std::vector<MotionModelSpec> models = default_motion_models();
+  /// m/s, increasing: the pooled fit is repeated per bin of the filtered speed at
+  /// the origin (does a standing person need the walker's q?).
+  std::vector<double> speed_bins = {0.1, 0.3, 0.6, 1.0, 1.5};
 
   void validate(Validator& v) const;
 };
@@ -102,12 +105,21 @@ struct FileResult {
   std::vector<ModelResult> models;
 };
 
+/// The pooled fit over the pairs whose origin speed |v̂| is in [lo, hi).
+struct SpeedBinFit {
+  double lo = 0.0, hi = 0.0;  ///< m/s; hi = +inf for the last bin
+  std::size_t pairs = 0;
+  double q_fit = 0.0;
+  double nll_fit = 0.0, nll_default = 0.0;  ///< mean over the bin's pairs
+};
+
 /// Per model over every file: q maximising the summed log-likelihood.
 struct PooledFit {
   std::string model;
   double q_fit = 0.0;
   double nll_fit = 0.0, nll_default = 0.0;  ///< mean over all pairs of all files
   std::size_t pairs = 0;
+  std::vector<SpeedBinFit> by_speed;  ///< one per bin of MotionEvalConfig::speed_bins (+ the last, open one)
 };
 
 /// One file's tracks (any source: the CSV reader or a synthetic generator).

@@ -38,7 +38,17 @@ struct PeopleCollisionConfig {
   IntentionPriorConfig prior;        ///< the Gamma prior on β and its K samples
   /// m²/s³, people's acceleration noise density: the β-marginalised model's
   /// maximum-likelihood value on the ETH/UCY files (`carenav-eval motion`, pooled).
+  /// It applies to people whose estimated speed |v̂| is walking_speed or more.
   double q = 0.12;
+  /// m²/s³, the density for people at standing_speed or slower; linear in |v̂|
+  /// between the two speeds. The ETH/UCY fits by speed differ (`carenav-eval
+  /// motion`, "Pooled q by the filtered speed"): ≈ 0 below 0.05 m/s, about 0.1 at
+  /// 0.1–0.3 m/s and 0.2 above. Equal to q: one density for everyone.
+  double q_standing = 0.12;
+  double standing_speed = 0.05;  ///< m/s
+  double walking_speed = 0.3;    ///< m/s
+  /// The density for a person estimated at `speed` m/s.
+  double q_at_speed(double speed) const;
   /// β marginalised: keep the K components as a mixture (the disc mass is their
   /// mean) instead of one moment-matched Gaussian per step. K× the disc masses,
   /// at the unexplored times too.
@@ -190,6 +200,7 @@ class PeopleCollisionModel {
   // Per person: the repaired state (for the unexplored times) and contact radius.
   std::vector<PersonState4> state_;
   std::vector<double> radius_;
+  std::vector<double> q_;  ///< m²/s³, each person's noise density (q_at_speed)
   std::vector<IntentionMoments> beyond_;  ///< [n][component] at T + n·kBeyondStep, T the horizon
   std::size_t beyond_n_ = 0;
   std::vector<IntentionMoments> step_moments_;  ///< at each step's time (× component with `mixture`)
