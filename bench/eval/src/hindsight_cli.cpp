@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -110,7 +109,6 @@ std::vector<HindsightScenario> run_hindsight(const HindsightOptions& o) {
       const Job& j = jobs[i];
       HindsightEpisode& he = out[j.scenario].episodes[j.episode];
       he.episode = j.episode;
-      const auto t0 = std::chrono::steady_clock::now();
       try {
         // A fresh load per episode, as the suite's workers do: yaml-cpp trees that
         // share nodes are not thread-safe.
@@ -125,7 +123,6 @@ std::vector<HindsightScenario> run_hindsight(const HindsightOptions& o) {
       }
       he.result.commands.clear();
       he.result.path.clear();
-      he.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
   };
   std::vector<std::thread> threads;

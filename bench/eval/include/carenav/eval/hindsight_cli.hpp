@@ -30,7 +30,6 @@ struct HindsightOptions {
 struct HindsightEpisode {
   std::size_t episode = 0;
   HindsightResult result;  ///< commands and path dropped once summarised
-  double wall_s = 0.0;
 };
 
 struct HindsightScenario {
