@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -462,20 +463,19 @@ TEST(PeopleCollision, ConfigValidationNamesTheField) {
   cfg.q = -1.0;
   cfg.prior.samples = 0;
   EXPECT_THROW(PeopleCollisionModel(cfg, kSteps, kDt, 2), ConfigError);
-  Validator v;
-  cfg.validate(v);
-  ASSERT_EQ(v.issues().size(), 2u);
-  EXPECT_EQ(v.issues()[0].key, "prior.samples");
-  EXPECT_EQ(v.issues()[1].key, "q");
+  const auto keys = [](const PeopleCollisionConfig& c) {
+    Validator v;
+    c.validate(v);
+    std::vector<std::string> out;
+    for (const auto& i : v.issues()) out.push_back(i.key);
+    return out;
+  };
+  EXPECT_EQ(keys(cfg), (std::vector<std::string>{"prior.samples", "q"}));
   PeopleCollisionConfig speeds;
   speeds.q_standing = std::numeric_limits<double>::quiet_NaN();
   speeds.standing_speed = 0.4;
   speeds.walking_speed = 0.4;
-  Validator vs;
-  speeds.validate(vs);
-  ASSERT_EQ(vs.issues().size(), 2u);
-  EXPECT_EQ(vs.issues()[0].key, "q_standing");
-  EXPECT_EQ(vs.issues()[1].key, "walking_speed");
+  EXPECT_EQ(keys(speeds), (std::vector<std::string>{"q_standing", "walking_speed"}));
 }
 
 }  // namespace
