@@ -43,19 +43,6 @@ double sum_nll(const std::vector<Pair>& pairs, double q) {
   return s;
 }
 
-/// Over the pairs with origin speed in [lo, hi): the summed NLL and their count.
-double sum_nll_in(const std::vector<Pair>& pairs, double q, double lo, double hi, std::size_t* n) {
-  double s = 0.0;
-  std::size_t c = 0;
-  for (const Pair& p : pairs) {
-    if (p.speed < lo || p.speed >= hi) continue;
-    s += pair_nll(p, q);
-    ++c;
-  }
-  if (n != nullptr) *n = c;
-  return s;
-}
-
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
@@ -360,23 +347,20 @@ MotionResult evaluate_motion(const std::vector<std::filesystem::path>& files, co
       SpeedBinFit bf;
       bf.lo = b == 0 ? 0.0 : cfg.speed_bins[b - 1];
       bf.hi = b < cfg.speed_bins.size() ? cfg.speed_bins[b] : std::numeric_limits<double>::infinity();
-      const auto in_bin = [&](double q) {
-        double s = 0.0;
-        std::size_t n = 0;
-        for (const auto& per_model : kept) {
-          std::size_t c = 0;
-          if (mi < per_model.size()) s += sum_nll_in(per_model[mi], q, bf.lo, bf.hi, &c);
-          n += c;
+      std::vector<Pair> in_bin;  // this model's pairs of every file whose origin speed is in the bin
+      for (const auto& per_model : kept) {
+        if (mi >= per_model.size()) continue;
+        for (const Pair& p : per_model[mi]) {
+          if (p.speed >= bf.lo && p.speed < bf.hi) in_bin.push_back(p);
         }
-        bf.pairs = n;
-        return s;
-      };
-      in_bin(cfg.default_q);
+      }
+      bf.pairs = in_bin.size();
       if (bf.pairs > 0) {
-        bf.q_fit = fit_log_q(in_bin, cfg.q_min, cfg.q_max);
+        const auto nll = [&](double q) { return sum_nll(in_bin, q); };
+        bf.q_fit = fit_log_q(nll, cfg.q_min, cfg.q_max);
         const double n = static_cast<double>(bf.pairs);
-        bf.nll_fit = in_bin(bf.q_fit) / n;
-        bf.nll_default = in_bin(cfg.default_q) / n;
+        bf.nll_fit = nll(bf.q_fit) / n;
+        bf.nll_default = nll(cfg.default_q) / n;
       }
       pf.by_speed.push_back(bf);
     }

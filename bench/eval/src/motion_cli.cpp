@@ -117,18 +117,14 @@ std::optional<MotionCommand> parse_motion_args(const std::vector<std::string>& a
     } else if (a == "--speed-bins") {
       if (!value(v)) return std::nullopt;
       c.config.speed_bins.clear();
-      std::size_t from = 0;
-      while (from <= v.size()) {
-        const std::size_t comma = std::min(v.find(',', from), v.size());
+      for (const std::string& item : split_commas(v)) {
         double edge = 0.0;
-        const std::string item = v.substr(from, comma - from);
         if (!parse_number(item, edge) || edge <= 0.0 ||
             (!c.config.speed_bins.empty() && edge <= c.config.speed_bins.back())) {
           error = a + " " + v + ": must be positive speeds in increasing order, comma-separated (m/s)";
           return std::nullopt;
         }
         c.config.speed_bins.push_back(edge);
-        from = comma + 1;
       }
     } else if (a == "--prior-shape") {
       if (!positive(c.config.prior.shape)) return std::nullopt;
