@@ -41,6 +41,8 @@ carenav_module(planning
     src/dwa.cpp
     src/planner_registry.cpp
     src/prediction/intention_model.cpp
+    src/prediction/intention_posterior.cpp
+    src/prediction/velocity_history.cpp
     src/collision/gaussian_disc.cpp
     src/collision/robot_uncertainty.cpp
     src/collision/people_collision.cpp

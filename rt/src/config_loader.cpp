@@ -307,6 +307,7 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     o.get("standing_speed", q.standing_speed);
     o.get("walking_speed", q.walking_speed);
     o.get("mixture", q.mixture);
+    o.get("history_s", q.history_s);
     o.get("negligible_probability", q.negligible_probability);
     o.get("max_person_speed", q.max_person_speed);
     o.get("unexplored_max_s", q.unexplored_max_s);

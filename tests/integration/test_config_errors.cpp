@@ -150,13 +150,14 @@ TEST_F(ConfigErrors, CollisionProbabilityKeysAreValidated) {
   // The people model's keys sit at the same level in the file (the prior's as beta_*).
   const auto p = error_of(std::string(kValid) +
                           "planner: {collision_probability: {q: -1, q_standing: -0.1, walking_speed: 0.01, "
-                          "beta_prior_scale: 0, beta_samples: 0, min_sigma_xy: -1}}\n");
+                          "beta_prior_scale: 0, beta_samples: 0, min_sigma_xy: -1, history_s: 3}}\n");
   expect_contains(p, "planner.collision_probability.q = -1: must be ≥ 0 (m²/s³)");
   expect_contains(p, "planner.collision_probability.q_standing = -0.1: must be ≥ 0 (m²/s³)");
   expect_contains(p, "planner.collision_probability.walking_speed = 0.01: must be > standing_speed (m/s)");
   expect_contains(p, "planner.collision_probability.beta_prior_scale = 0");
   expect_contains(p, "planner.collision_probability.beta_samples = 0");
   expect_contains(p, "planner.collision_probability.min_sigma_xy = -1");
+  expect_contains(p, "planner.collision_probability.history_s = 3: must be in [0, 2] (s; 0: no history)");
   EXPECT_EQ(p.find(".people."), std::string::npos) << p;
 }
 

@@ -12,6 +12,7 @@ carenav_test(test_planning
     test_planner_config.cpp
     test_collision_probability_critic.cpp
     test_collision_probability_early_exit.cpp
+    test_velocity_history.cpp
   LIBS carenav::planning
   LABELS planning)
 
@@ -24,6 +25,6 @@ carenav_test(test_planning_no_alloc
 # The uncertainty models of the probabilistic planner (DESIGN §4.3–4.4); the Monte
 # Carlo reference makes this one a few seconds long, so it is its own executable.
 carenav_test(test_planning_uncertainty
-  SOURCES test_intention_model.cpp test_gaussian_disc.cpp test_people_collision.cpp
+  SOURCES test_intention_model.cpp test_intention_posterior.cpp test_gaussian_disc.cpp test_people_collision.cpp
   LIBS carenav::planning
   LABELS planning)

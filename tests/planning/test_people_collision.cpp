@@ -273,6 +273,124 @@ TEST(PeopleCollision, MixtureUnexploredTimesAreTheComponentsMean) {
   EXPECT_GT(std::abs(rm.beyond[0] - rmm.beyond[0]), 1e-4) << "the mixture must not be the moment-matched Gaussian";
 }
 
+PastVelocity past_velocity(double vx, double vy, double age = 1.0, double var = 0.0025) {
+  PastVelocity p;
+  p.valid = true;
+  p.age_s = age;
+  p.v = {vx, vy};
+  p.cov = var * Eigen::Matrix2d::Identity();
+  return p;
+}
+
+TEST(PeopleCollision, HistoryConditionsEachPersonsBeta) {
+  // history_s > 0: a person with a past velocity gets the β posterior's weights
+  // and moments, one without keeps the prior's prediction exactly.
+  PeopleCollisionConfig cfg;
+  cfg.history_s = 1.0;
+  PeopleCollisionModel m(cfg, kSteps, kDt, 4);
+  PeopleCollisionConfig plain_cfg;
+  PeopleCollisionModel plain(plain_cfg, kSteps, kDt, 4);
+  const std::vector<PersonEstimate> people{person(-3.0, 0.5, 1.3, 0.0), person(3.0, -0.5, -1.0, 0.0)};
+  PastVelocity none;
+  const std::vector<PastVelocity> past{past_velocity(1.3, 0.0), none};
+  m.predict(people, 0.0, past);
+  plain.predict(people, 0.0);
+  EXPECT_EQ(m.conditioned_people(), 1);
+  const auto betas = stratified_beta_samples(cfg.prior);
+  std::vector<double> w(betas.size());
+  PersonState4 x;
+  x.p = people[0].p_map;
+  x.v = people[0].v_map;
+  x.cov = people[0].cov;
+  ASSERT_TRUE(intention_posterior_weights(betas, past[0], x.v, x.cov.bottomRightCorner<2, 2>(), cfg.q, w));
+  const auto got_w = m.beta_weights(0);
+  ASSERT_EQ(got_w.size(), w.size());
+  for (std::size_t c = 0; c < w.size(); ++c) EXPECT_DOUBLE_EQ(got_w[c], w[c]);
+  for (int k : {0, 14, kSteps - 1}) {
+    const Gaussian2 want = predict_position(x, intention_moments_weighted((k + 1) * kDt, betas, w), cfg.q);
+    const Gaussian2 got = m.prediction(0, k);
+    EXPECT_NEAR((got.mean - want.mean).norm(), 0.0, 1e-12) << k;
+    EXPECT_NEAR((got.cov - want.cov).norm(), 0.0, 1e-12) << k;
+    EXPECT_EQ(m.prediction(1, k).mean, plain.prediction(1, k).mean) << "no history: the prior, bit for bit";
+    EXPECT_EQ(m.prediction(1, k).cov, plain.prediction(1, k).cov);
+  }
+  for (double b : m.beta_weights(1)) EXPECT_DOUBLE_EQ(b, 1.0 / static_cast<double>(betas.size()));
+  // The steady walker is expected about a metre farther on at 3 s than the prior says.
+  EXPECT_GT(m.prediction(0, kSteps - 1).mean.x() - plain.prediction(0, kSteps - 1).mean.x(), 1.0);
+  // Without history_s the history is ignored.
+  PeopleCollisionModel off(plain_cfg, kSteps, kDt, 4);
+  off.predict(people, 0.0, past);
+  EXPECT_EQ(off.conditioned_people(), 0);
+  EXPECT_EQ(off.prediction(0, kSteps - 1).mean, plain.prediction(0, kSteps - 1).mean);
+}
+
+TEST(PeopleCollision, HistoryChangesTheRiskOfAWalkerFromBehind) {
+  // A person 2 m behind, walking faster than the robot: the prior expects them
+  // to slow down (ln(1 + t)), their kept speed says they will not.
+  PeopleCollisionConfig cfg;
+  cfg.history_s = 1.0;
+  PeopleCollisionModel m(cfg, kSteps, kDt, 4);
+  const auto b = three_commands(0.5);
+  const std::vector<PersonEstimate> people{person(-2.0, 0.0, 1.4, 0.0)};
+  m.predict(people, 0.0);
+  std::vector<double> prior_step(static_cast<std::size_t>(b.count * b.steps)), beyond(3);
+  m.evaluate(b, {0.0, 0.0, 0.0}, PoseCovariance::Identity() * 1e-4, 0.3, true, prior_step, beyond);
+  const double prior_beyond = beyond[0];
+  m.predict(people, 0.0, std::vector<PastVelocity>{past_velocity(1.4, 0.0)});
+  std::vector<double> post_step(prior_step.size());
+  m.evaluate(b, {0.0, 0.0, 0.0}, PoseCovariance::Identity() * 1e-4, 0.3, true, post_step, beyond);
+  double prior_risk = 1.0, post_risk = 1.0;
+  for (int k = 0; k < kSteps; ++k) {
+    prior_risk *= 1.0 - prior_step[static_cast<std::size_t>(k)];
+    post_risk *= 1.0 - post_step[static_cast<std::size_t>(k)];
+  }
+  EXPECT_GT(1.0 - post_risk, 1.0 - prior_risk + 0.15) << 1.0 - prior_risk << " " << 1.0 - post_risk;
+  // At 3 s the prior's mean is 1.55 m behind the robot, the posterior's 0.4 m.
+  EXPECT_GT(post_step[kSteps - 1], 1.5 * prior_step[kSteps - 1]);
+  EXPECT_TRUE(std::isfinite(beyond[0]) && beyond[0] >= 0.0 && beyond[0] <= 1.0);
+  EXPECT_NE(beyond[0], prior_beyond) << "the unexplored times use the person's own moments";
+}
+
+TEST(PeopleCollision, ConditionedMixtureIsTheWeightedMeanOfItsComponents) {
+  // With `mixture`, the posterior's weights replace the 1/K within the horizon and
+  // beyond it (a standing person: the same geometry for every component).
+  PeopleCollisionConfig cfg;
+  cfg.prior.samples = 5;
+  cfg.mixture = true;
+  cfg.history_s = 1.0;
+  PeopleCollisionModel mix(cfg, kSteps, kDt, 4);
+  const auto b = three_commands(0.6);
+  PersonEstimate p = person(3.0, 0.05, 0.0, 0.0, 0.05);
+  p.cov.bottomRightCorner<2, 2>() *= 36.0;  // velocity σ 0.3 m/s: the β matter
+  const std::vector<PersonEstimate> people{p};
+  const std::vector<PastVelocity> past{past_velocity(0.6, 0.0, 1.0, 0.09)};
+  mix.predict(people, 0.0, past);
+  ASSERT_EQ(mix.conditioned_people(), 1);
+  std::vector<double> step(static_cast<std::size_t>(b.count * b.steps)), beyond(3);
+  mix.evaluate(b, {0.0, 0.0, 0.0}, PoseCovariance::Identity() * 1e-4, 0.3, true, step, beyond);
+  const auto w = mix.beta_weights(0);
+  double spread = 0.0;
+  for (double x : w) spread = std::max(spread, std::abs(x - 0.2));
+  EXPECT_GT(spread, 0.02) << "the history must move the weights off the prior's";
+  std::vector<double> mean(step.size(), 0.0);
+  double beyond_mean = 0.0;
+  const auto betas = stratified_beta_samples(cfg.prior);
+  for (std::size_t c = 0; c < betas.size(); ++c) {
+    PeopleCollisionConfig f = cfg;
+    f.intention = PeopleCollisionConfig::Intention::kFixedBeta;
+    f.beta = betas[c];
+    PeopleCollisionModel one(f, kSteps, kDt, 4);
+    const Result r1 = run(one, b, people, true);
+    for (std::size_t a = 0; a < mean.size(); ++a) mean[a] += w[c] * r1.step[a];
+    beyond_mean += w[c] * r1.beyond[0];
+  }
+  double worst = 0.0;
+  for (std::size_t a = 0; a < mean.size(); ++a) worst = std::max(worst, std::abs(step[a] - mean[a]));
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(beyond[0], 0.01);
+  EXPECT_NEAR(beyond[0], beyond_mean, 1e-12);
+}
+
 TEST(PeopleCollision, StepProbabilityIsTheDiscMassOfTheCombinedGaussian) {
   PeopleCollisionConfig cfg;
   cfg.intention = PeopleCollisionConfig::Intention::kFixedBeta;

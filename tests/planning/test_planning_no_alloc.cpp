@@ -30,6 +30,7 @@ void drive(Planner& planner, const Eigen::Vector2d& blob, int people = 0) {
   w.people.reserve(static_cast<std::size_t>(people));
   for (int j = 0; j < people; ++j) {  // walking at the robot down the corridor, one beside the blob
     PersonEstimate p;
+    p.id = static_cast<std::uint32_t>(j);
     p.p_map = {6.0 + 0.5 * j, 1.0 + 0.3 * (j % 3)};
     p.v_map = {-0.8, 0.05 * j};
     w.people.push_back(p);
@@ -104,10 +105,12 @@ TEST(NoAllocation, PlannerCyclesWithPaAndPeople) {
   // The probabilistic variants: people model, static sigma points, the safety rule.
   const auto map = test::corridor_map(20.0, 3.0, 0.05, 0.1);
   std::uint64_t cut = 0, settled = 0;
-  for (const char* variant : {"pa", "pa-beta"}) {
+  for (const char* variant : {"pa", "pa-beta", "pa-history"}) {
     for (const char* policy : {"trajectory", "step", "step-ramp"}) {
       PlannerConfig cfg;
-      cfg.variant = variant;
+      const bool history = std::string(variant) == "pa-history";  // the β posterior: its history and weights
+      cfg.variant = history ? "pa" : variant;
+      if (history) cfg.collision_probability.people.history_s = 1.0;
       cfg.collision_probability.policy = std::string(policy) == "trajectory" ? "trajectory" : "step";
       if (std::string(policy) == "step-ramp") cfg.dwa.rollout = "ramp";  // ramped rollouts too
       Planner planner(map, cfg);
@@ -117,6 +120,10 @@ TEST(NoAllocation, PlannerCyclesWithPaAndPeople) {
       ASSERT_NE(c, nullptr);
       cut += c->stats().cut;
       settled += c->stats().settled;
+      if (history) {
+        ASSERT_NE(c->velocity_history(), nullptr);
+        EXPECT_GT(c->stats().conditioned, 0u);
+      }
     }
   }
   // The early exit and the safety rule's settling ran under the counter.
@@ -156,6 +163,7 @@ TEST(NoAllocation, GoalsAndAStar) {
 }  // namespace carenav::planning
 
 #include "carenav/planning/collision/people_collision.hpp"
+#include "carenav/planning/prediction/velocity_history.hpp"
 
 namespace carenav::planning {
 namespace {
@@ -189,6 +197,42 @@ TEST_P(NoAllocationPeople, PredictAndEvaluate) {
   EXPECT_EQ(m.components(), GetParam() ? cfg.prior.samples : 1);
 }
 INSTANTIATE_TEST_SUITE_P(MomentMatchedAndMixture, NoAllocationPeople, ::testing::Bool());
+
+TEST_P(NoAllocationPeople, HistoryAndPosterior) {
+  // The β posterior: the history's record and lookup, the weights, the per-person
+  // moments and (moment-matched) beyond-horizon tables.
+  PeopleCollisionConfig cfg;
+  cfg.mixture = GetParam();
+  cfg.history_s = 1.0;
+  PeopleCollisionModel m(cfg, 30, 0.1, 16);
+  VelocityHistory h(cfg.history_s, 16, 1.8);
+  TrajectoryBatch b(21, 30, 0.1);
+  for (int i = 0; i < 21; ++i) b.set_arc(i, {0.0, 0.0, 0.0}, 0.6, -1.0 + 0.1 * i);
+  std::vector<PersonEstimate> people(12);
+  std::vector<PastVelocity> past(people.size());
+  std::vector<double> step(21 * 30), beyond(21);
+  long allocations = 0;
+  int conditioned = 0;
+  {
+    Counting c;
+    for (int cycle = 0; cycle < 30; ++cycle) {
+      for (std::size_t j = 0; j < people.size(); ++j) {
+        people[j].id = static_cast<std::uint32_t>(j);
+        people[j].p_map = {1.0 + 0.3 * static_cast<double>(j) - 0.05 * cycle, 0.5 - 0.1 * static_cast<double>(j)};
+        people[j].v_map = {-0.5 + 0.01 * cycle, 0.1};
+      }
+      const TimeNs stamp = cycle * 100 * kNsPerMillisecond;
+      h.record(stamp, people);
+      for (std::size_t j = 0; j < people.size(); ++j) past[j] = h.lookup(people[j].id, stamp);
+      m.predict(people, 0.05, past);
+      m.evaluate(b, {0.0, 0.0, 0.0}, PoseCovariance::Identity() * 1e-3, 0.4, true, step, beyond);
+      conditioned += m.conditioned_people();
+    }
+    allocations = static_cast<long>(c.scope.count());
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GT(conditioned, 0);
+}
 
 }  // namespace
 }  // namespace carenav::planning

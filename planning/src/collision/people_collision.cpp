@@ -25,6 +25,17 @@ double box_distance2(double x, double y, const double* box) {
   return dx * dx + dy * dy;
 }
 
+/// Σ_c w_c mo_c over K per-β moments.
+IntentionMoments weighted(const IntentionMoments* mo, const double* w, std::size_t K) {
+  IntentionMoments r;
+  for (std::size_t c = 0; c < K; ++c) {
+    r.m += w[c] * mo[c].m;
+    r.m2 += w[c] * mo[c].m2;
+    r.s += w[c] * mo[c].s;
+  }
+  return r;
+}
+
 /// Clamps a symmetric 4×4 covariance to positive semi-definite; true if it changed.
 bool repair_covariance(Eigen::Matrix4d& P) {
   if (!P.allFinite()) {
@@ -49,6 +60,8 @@ void PeopleCollisionConfig::validate(Validator& v) const {
           "must be ≥ 0 (m/s)");
   v.check(std::isfinite(walking_speed) && walking_speed > standing_speed, "walking_speed", walking_speed,
           "must be > standing_speed (m/s)");
+  v.check(std::isfinite(history_s) && history_s >= 0.0 && history_s <= 2.0, "history_s", history_s,
+          "must be in [0, 2] (s; 0: no history)");
   v.nested("robot", robot);
   v.check(std::isfinite(negligible_probability) && negligible_probability > 0.0 && negligible_probability <= 1e-3,
           "negligible_probability", negligible_probability, "must be in (0, 1e-3]");
@@ -101,15 +114,36 @@ PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int
   beyond_n_ = static_cast<std::size_t>(std::ceil(cfg_.unexplored_max_s / kBeyondStep)) + 2;
   beyond_.resize(beyond_n_ * static_cast<std::size_t>(comps_));
   step_moments_.resize(static_cast<std::size_t>(steps_) * static_cast<std::size_t>(comps_));
+  const std::size_t K = betas_.size();
+  conditioning_ = K > 0 && cfg_.history_s > 0.0;
+  weights_.assign(static_cast<std::size_t>(max_people_) * std::max<std::size_t>(K, 1),
+                  K > 0 ? 1.0 / static_cast<double>(K) : 1.0);
+  conditioned_.assign(static_cast<std::size_t>(max_people_), 0);
+  if (conditioning_ && comps_ == 1) {
+    beta_step_.resize(static_cast<std::size_t>(steps_) * K);
+    beta_beyond_.resize(beyond_n_ * K);
+    person_beyond_.resize(static_cast<std::size_t>(max_people_) * beyond_n_);
+    own_steps_.resize(static_cast<std::size_t>(steps_));
+  }
 }
 
-IntentionMoments PeopleCollisionModel::beyond_moments(double tau, int comp) const {
+std::span<const double> PeopleCollisionModel::beta_weights(int j) const {
+  const std::size_t K = betas_.size();
+  if (K == 0 || j < 0 || j >= n_people_) return {};
+  return {weights_.data() + static_cast<std::size_t>(j) * K, K};
+}
+
+IntentionMoments PeopleCollisionModel::beyond_moments(double tau, int comp, int person) const {
   const double f = std::clamp(tau / kBeyondStep, 0.0, static_cast<double>(beyond_n_ - 1));
   const auto i = std::min(static_cast<std::size_t>(f), beyond_n_ - 2);
   const double w = f - static_cast<double>(i);
   const auto nc = static_cast<std::size_t>(comps_), uc = static_cast<std::size_t>(comp);
-  const IntentionMoments& a = beyond_[i * nc + uc];
-  const IntentionMoments& c = beyond_[(i + 1) * nc + uc];
+  // A conditioned person has a table of their own (moment-matched; a mixture's
+  // components are the β samples themselves, only their weights differ).
+  const bool own = comps_ == 1 && conditioned_[static_cast<std::size_t>(person)] != 0;
+  const IntentionMoments* table = own ? person_beyond_.data() + static_cast<std::size_t>(person) * beyond_n_ : beyond_.data();
+  const IntentionMoments& a = table[i * nc + uc];
+  const IntentionMoments& c = table[(i + 1) * nc + uc];
   return {a.m + w * (c.m - a.m), a.m2 + w * (c.m2 - a.m2), a.s + w * (c.s - a.s)};
 }
 
@@ -118,11 +152,14 @@ IntentionMoments PeopleCollisionModel::moments_at(double t) const {
                                                                         : intention_moments_fixed(t, cfg_.beta);
 }
 
-void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, double time_offset_s) {
+void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, double time_offset_s,
+                                   std::span<const PastVelocity> past) {
   resumable_ = probed_ = nullptr;  // the chunk arrays hold the previous prediction's results
   time_offset_ = std::isfinite(time_offset_s) ? std::max(time_offset_s, 0.0) : 0.0;
   n_people_ = 0;
+  n_conditioned_ = 0;
   const double horizon = steps_ * dt_;
+  const std::size_t K = betas_.size();
   for (std::size_t n = 0; n < beyond_n_; ++n) {
     const double t = time_offset_ + horizon + static_cast<double>(n) * kBeyondStep;
     for (int c = 0; c < comps_; ++c) {
@@ -138,7 +175,21 @@ void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, doubl
           comps_ == 1 ? moments_at(t) : intention_moments_fixed(t, betas_[static_cast<std::size_t>(c)]);
     }
   }
-  for (const PersonEstimate& pe : people) {
+  // The posterior's per-β moments: a conditioned person's are their weighted sum.
+  const bool conditioning = conditioning_ && !past.empty();
+  if (conditioning && comps_ == 1) {
+    for (std::size_t c = 0; c < K; ++c) {
+      for (int k = 0; k < steps_; ++k) {
+        beta_step_[static_cast<std::size_t>(k) * K + c] = intention_moments_fixed(time_offset_ + (k + 1) * dt_, betas_[c]);
+      }
+      for (std::size_t n = 0; n < beyond_n_; ++n) {
+        beta_beyond_[n * K + c] =
+            intention_moments_fixed(time_offset_ + horizon + static_cast<double>(n) * kBeyondStep, betas_[c]);
+      }
+    }
+  }
+  for (std::size_t e = 0; e < people.size(); ++e) {
+    const PersonEstimate& pe = people[e];
     if (n_people_ >= max_people_) {
       ++skipped_;
       continue;
@@ -165,9 +216,26 @@ void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, doubl
     state_[uj] = x;
     radius_[uj] = std::max(pe.radius, 0.0);
     q_[uj] = cfg_.q_at_speed(x.v.norm());  // after the repair: v is finite
+    double* w = weights_.data() + uj * std::max<std::size_t>(K, 1);
+    conditioned_[uj] = conditioning && e < past.size() &&
+                       intention_posterior_weights(betas_, past[e], x.v, x.cov.bottomRightCorner<2, 2>(), q_[uj],
+                                                   {w, K});
+    if (conditioned_[uj] == 0 && K > 0) std::fill(w, w + K, 1.0 / static_cast<double>(K));
+    const IntentionMoments* moments = step_moments_.data();
+    if (conditioned_[uj] != 0) {
+      ++n_conditioned_;
+      if (comps_ == 1) {
+        IntentionMoments* row = person_beyond_.data() + uj * beyond_n_;
+        for (std::size_t n = 0; n < beyond_n_; ++n) row[n] = weighted(beta_beyond_.data() + n * K, w, K);
+        for (int k = 0; k < steps_; ++k) {
+          own_steps_[static_cast<std::size_t>(k)] = weighted(beta_step_.data() + static_cast<std::size_t>(k) * K, w, K);
+        }
+        moments = own_steps_.data();
+      }
+    }
     for (int k = 0; k < steps_; ++k) {
       for (int c = 0; c < comps_; ++c) {
-        const Gaussian2 g = predict_position(x, step_moments_[static_cast<std::size_t>(k * comps_ + c)], q_[uj]);
+        const Gaussian2 g = predict_position(x, moments[static_cast<std::size_t>(k * comps_ + c)], q_[uj]);
         const std::size_t a = at(n_people_, k, c);
         mx_[a] = g.mean.x();
         my_[a] = g.mean.y();
@@ -414,12 +482,13 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
           if (cutting && past_bound(i)) crossed[i] = any_crossed = true;
         });
       } else {
-        // Mixture: the person's disc mass is the components' mean, then one factor.
-        const double wc = 1.0 / comps_;
+        // Mixture: the person's disc mass is the components' weighted mean, then one factor.
+        const double* wj = weights_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(comps_);
         double* acc = acc_.data();
         for (int a = 0; a < na; ++a) acc[act[a]] = 0.0;
         bool touched = false;
         for (int c = 0; c < comps_; ++c) {
+          const double wc = wj[c];
           touched = component(at(j, k, c), R, [acc, wc](int i, double p) { acc[i] += wc * p; }) || touched;
         }
         if (touched) {
@@ -524,15 +593,15 @@ double PeopleCollisionModel::beyond_probability(const TrajectoryBatch& b, int i,
   const double u = cfg_.max_person_speed;
   double survive = 1.0;
   for (int j = 0; j < n_people_; ++j) {
-    // The geometry from the mean at the last step (the components' mean in a mixture).
+    // The geometry from the mean at the last step (the components' weighted mean in a mixture).
+    const double* wj = weights_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(comps_);
     double lx = 0.0, ly = 0.0;
     for (int c = 0; c < comps_; ++c) {
       const std::size_t a = at(j, steps - 1, c);
-      lx += mx_[a];
-      ly += my_[a];
+      const double wc = comps_ == 1 ? 1.0 : wj[c];
+      lx += wc * mx_[a];
+      ly += wc * my_[a];
     }
-    lx /= comps_;
-    ly /= comps_;
     const double R = robot_radius + radius_[static_cast<std::size_t>(j)];
     const double dx = lx - b.x[e], dy = ly - b.y[e];
     const double par = dx * hx + dy * hy, perp = std::abs(-dx * hy + dy * hx);
@@ -547,15 +616,16 @@ double PeopleCollisionModel::beyond_probability(const TrajectoryBatch& b, int i,
     const double t = T + tau;
     const double rx = b.x[e] + std::max(v, 0.0) * tau * hx, ry = b.y[e] + std::max(v, 0.0) * tau * hy;
     const Eigen::Matrix2d Sr = robot_position_covariance(P0, rx - start.x, ry - start.y, std::abs(v) * t, cfg_.robot);
-    // As within the horizon: a mixture's disc mass is its components' mean.
+    // As within the horizon: a mixture's disc mass is its components' weighted mean.
     double p = 0.0;
     for (int c = 0; c < comps_; ++c) {
-      const Gaussian2 g = predict_position(state_[static_cast<std::size_t>(j)], beyond_moments(tau, c),
+      const Gaussian2 g = predict_position(state_[static_cast<std::size_t>(j)], beyond_moments(tau, c, j),
                                            q_[static_cast<std::size_t>(j)]);
       const Eigen::Matrix2d S = g.cov + Sr;
-      p += pair_probability(g.mean.x() - rx, g.mean.y() - ry, S(0, 0), 0.5 * (S(0, 1) + S(1, 0)), S(1, 1), R);
+      const double wc = comps_ == 1 ? 1.0 : wj[c];
+      p += wc * pair_probability(g.mean.x() - rx, g.mean.y() - ry, S(0, 0), 0.5 * (S(0, 1) + S(1, 0)), S(1, 1), R);
     }
-    survive *= 1.0 - std::min(p / comps_, 1.0);
+    survive *= 1.0 - std::min(p, 1.0);
   }
   return 1.0 - survive;
 }

@@ -102,6 +102,7 @@ CollisionProbabilityCritic::CollisionProbabilityCritic(const CollisionProbabilit
       cfg_(cfg),
       robot_radius_(footprint.radius),
       people_(people_config(cfg, marginal), steps, dt, cfg.max_people, max_trajectories),
+      past_(static_cast<std::size_t>(cfg.max_people)),
       static_(footprint, cfg.people.robot),
       p_step_(static_cast<std::size_t>(max_trajectories) * static_cast<std::size_t>(steps), 0.0),
       p_beyond_(static_cast<std::size_t>(max_trajectories), 0.0),
@@ -109,7 +110,11 @@ CollisionProbabilityCritic::CollisionProbabilityCritic(const CollisionProbabilit
       bound_(static_cast<std::size_t>(max_trajectories), 0),
       redo_(static_cast<std::size_t>(max_trajectories), 0),
       each_(static_cast<std::size_t>(max_trajectories), 0.0),
-      arrive_(static_cast<std::size_t>(max_trajectories), steps) {}
+      arrive_(static_cast<std::size_t>(max_trajectories), steps) {
+  if (marginal && cfg.people.history_s > 0.0) {
+    history_.emplace(cfg.people.history_s, cfg.max_people, cfg.people.max_person_speed);
+  }
+}
 
 RiskCutoff CollisionProbabilityCritic::cutoff_at(double above) const {
   return {above, cfg_.step_policy(), cfg_.step_discount, {}};
@@ -165,6 +170,13 @@ bool CollisionProbabilityCritic::prepare(const TrajectoryBatch& b, const CriticC
   if (!world.people.empty() && !(age <= cfg_.max_age_s)) {
     stats_.stale_people += world.people.size();
     people_.predict({}, 0.0);
+  } else if (history_) {
+    // Once per snapshot (the planner may score several batches against one).
+    history_->record(world.people_stamp, world.people);
+    const std::size_t n = std::min(world.people.size(), past_.size());
+    for (std::size_t e = 0; e < n; ++e) past_[e] = history_->lookup(world.people[e].id, world.people_stamp);
+    people_.predict(world.people, age, {past_.data(), n});
+    stats_.conditioned += static_cast<std::uint64_t>(people_.conditioned_people());
   } else {
     people_.predict(world.people, age);
   }

@@ -27,6 +27,7 @@
 #include "carenav/planning/collision/gaussian_disc.hpp"
 #include "carenav/planning/collision/robot_uncertainty.hpp"
 #include "carenav/planning/prediction/intention_model.hpp"
+#include "carenav/planning/prediction/intention_posterior.hpp"
 #include "carenav/planning/trajectory_batch.hpp"
 
 namespace carenav::planning {
@@ -53,6 +54,10 @@ struct PeopleCollisionConfig {
   /// mean) instead of one moment-matched Gaussian per step. K× the disc masses,
   /// at the unexplored times too.
   bool mixture = false;
+  /// s: β marginalised, each person's β samples reweighted by how their velocity
+  /// changed over the last history_s (intention_posterior.hpp): a steady walker is
+  /// expected to keep walking, a slowing one to stop. 0: the prior for everyone.
+  double history_s = 0.0;
   RobotUncertaintyConfig robot;
   /// Pairs whose disc mass is provably below this (strip bound) count as 0: the
   /// error per pair is at most this. 1e-6 skips most pairs of a crowd.
@@ -92,8 +97,11 @@ class PeopleCollisionModel {
   /// People with a non-finite position are skipped and counted; a non-finite
   /// velocity or a covariance that is not positive semi-definite is repaired
   /// (standing with a wide velocity σ; eigenvalues clamped) and counted.
-  /// Real-time safe.
-  void predict(std::span<const PersonEstimate> people, double time_offset_s);
+  /// `past`, if not empty: per entry of `people`, their velocity history_s
+  /// before (β marginalised with history_s > 0: their β posterior; an invalid
+  /// entry, or none, keeps the prior). Real-time safe.
+  void predict(std::span<const PersonEstimate> people, double time_offset_s,
+               std::span<const PastVelocity> past = {});
 
   /// For every trajectory of `batch`: the collision probability of each step
   /// with anyone, p_step[i·steps + k] = 1 − Π_j (1 − P_ijk), and the probability
@@ -123,6 +131,10 @@ class PeopleCollisionModel {
   int components() const { return comps_; }
   std::uint64_t skipped_people() const { return skipped_; }
   std::uint64_t repaired_people() const { return repaired_; }
+  /// People of the last predict() whose β came from their history (the rest: the prior).
+  int conditioned_people() const { return n_conditioned_; }
+  /// Person j's β sample weights (after predict(); the prior's 1/K unless conditioned).
+  std::span<const double> beta_weights(int j) const;
   /// Disc masses evaluated in the last evaluate() (the rest were ruled out by the bound).
   std::uint64_t last_integrals() const { return last_integrals_; }
   /// Of these, the ones that needed the quadrature (the rest used the series or the table).
@@ -148,7 +160,7 @@ class PeopleCollisionModel {
   /// Moments beyond the horizon, interpolated in a table filled by predict():
   /// the unexplored times need them per trajectory and person.
   /// Component comp's moments at τ past the horizon (interpolated in beyond_).
-  IntentionMoments beyond_moments(double tau, int comp) const;
+  IntentionMoments beyond_moments(double tau, int comp, int person) const;
   static constexpr double kBeyondStep = 0.05;  ///< s between table entries
   /// One chunk of the batch's trajectories: idx[0 .. n).
   void evaluate_chunk(const TrajectoryBatch& b, const int* idx, int n, const Pose2& start, const PoseCovariance& P0,
@@ -204,6 +216,17 @@ class PeopleCollisionModel {
   std::vector<IntentionMoments> beyond_;  ///< [n][component] at T + n·kBeyondStep, T the horizon
   std::size_t beyond_n_ = 0;
   std::vector<IntentionMoments> step_moments_;  ///< at each step's time (× component with `mixture`)
+  // The β posterior (history_s > 0, β marginalised): per-β moments at each step and
+  // beyond-horizon time, and per person its weights and, moment-matched, its own
+  // beyond-horizon table.
+  bool conditioning_ = false;
+  std::vector<IntentionMoments> beta_step_;    ///< [k × K + c]
+  std::vector<IntentionMoments> beta_beyond_;  ///< [n × K + c]
+  std::vector<double> weights_;                ///< [j × K + c]
+  std::vector<std::uint8_t> conditioned_;      ///< per person
+  std::vector<IntentionMoments> person_beyond_;  ///< [j × beyond_n_ + n]
+  std::vector<IntentionMoments> own_steps_;      ///< one person's step moments, scratch
+  int n_conditioned_ = 0;
   double time_offset_ = 0.0;
   int n_people_ = 0;
   std::uint64_t skipped_ = 0, repaired_ = 0, last_integrals_ = 0, last_quadratures_ = 0, last_table_ = 0;

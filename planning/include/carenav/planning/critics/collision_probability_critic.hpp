@@ -12,6 +12,7 @@
 // risky (with fallback_margin > 0, the slowest within that margin of the minimum) and
 // reports it (safety_fallback(), PlanStatus::MinRisk).
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -21,6 +22,7 @@
 #include "carenav/planning/collision/people_collision.hpp"
 #include "carenav/planning/collision/static_collision.hpp"
 #include "carenav/planning/critics/critic.hpp"
+#include "carenav/planning/prediction/velocity_history.hpp"
 
 namespace carenav::planning {
 
@@ -83,6 +85,8 @@ class CollisionProbabilityCritic final : public Critic {
   std::span<const double> risk() const { return {risk_.data(), static_cast<std::size_t>(risk_count_)}; }
   const CollisionProbabilityConfig& config() const { return cfg_; }
   const PeopleCollisionModel& people_model() const { return people_; }
+  /// The people's velocity history (β marginalised with people.history_s > 0), else null.
+  const VelocityHistory* velocity_history() const { return history_ ? &*history_ : nullptr; }
 
   struct Stats {
     std::uint64_t calls = 0;
@@ -100,6 +104,7 @@ class CollisionProbabilityCritic final : public Critic {
     std::uint64_t goal_trajectories = 0;  ///< candidates whose risk ended at the goal
     std::uint64_t bounded_cycles = 0;  ///< cycles with a finite score bound (score_bound)
     std::uint64_t probes = 0;          ///< candidates evaluated first, for the score bound
+    std::uint64_t conditioned = 0;     ///< people predicted with their β posterior (people.history_s), summed over cycles
   };
   const Stats& stats() const { return stats_; }
 
@@ -132,6 +137,8 @@ class CollisionProbabilityCritic final : public Critic {
   CollisionProbabilityConfig cfg_;
   double robot_radius_;
   PeopleCollisionModel people_;
+  std::optional<VelocityHistory> history_;  ///< for the β posterior (people.history_s > 0, pa)
+  std::vector<PastVelocity> past_;          ///< per person of the snapshot: their velocity history_s before
   StaticCollisionModel static_;
   std::vector<double> p_step_, p_beyond_, risk_;
   std::vector<std::uint8_t> bound_;  ///< per trajectory: risk_ is only a lower bound (cut)
