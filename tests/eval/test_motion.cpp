@@ -188,6 +188,33 @@ TEST(MotionEval, MixtureAndMomentMatchedNllAreCloseButDistinct) {
   EXPECT_NE(m.back().nll_mixture, m.back().nll);
 }
 
+TEST(MotionEval, HistoryTellsWalkersThatKeepGoingFromThoseThatStop) {
+  // Half the people keep their velocity (β = 0), half lose it at β = 2 /s: the
+  // prior's one marginal fits neither; the posterior, from the velocity a second
+  // before, tells them apart and explains both better.
+  const double q = 0.05;
+  auto tracks = ou_tracks(0.0, q, 0.4, 150, 30, 0.01, 21);
+  for (auto& t : ou_tracks(2.0, q, 0.4, 150, 30, 0.01, 22)) {
+    t.id += 1000;
+    tracks.push_back(std::move(t));
+  }
+  MotionEvalConfig cfg;
+  cfg.obs_sigma = 0.01;
+  const FileResult f = evaluate_tracks(tracks, "two-kinds", cfg);
+  const ModelResult& prior = model(f, "marginal");
+  const ModelResult& post = model(f, "marginal-history");
+  RecordProperty("nll", std::to_string(prior.nll_fit) + " " + std::to_string(post.nll_fit));
+  EXPECT_LT(post.nll_fit, prior.nll_fit - 0.2);
+  EXPECT_LT(post.at_fit[11].fde, prior.at_fit[11].fde);
+  for (const auto& h : post.at_fit) EXPECT_TRUE(std::isfinite(h.nll_mixture));
+  // With a history longer than every track, nobody is conditioned: the prior's numbers.
+  cfg.history_s = 100.0;
+  const FileResult g = evaluate_tracks(tracks, "two-kinds", cfg);
+  // (Equal up to the summation order of the weighted moments.)
+  EXPECT_NEAR(model(g, "marginal-history").nll_fit, model(g, "marginal").nll_fit, 1e-9);
+  EXPECT_NEAR(model(g, "marginal-history").q_fit, model(g, "marginal").q_fit, 1e-6 * model(g, "marginal").q_fit);
+}
+
 TEST(MotionEval, TracksTooShortGiveNoPairsAndNoCrash) {
   Trajectory a;
   a.t = {0.0, 0.4};
@@ -248,6 +275,10 @@ TEST_F(MotionFiles, UsageErrors) {
   EXPECT_EQ(prior->config.prior.shape, 2.0);
   EXPECT_EQ(prior->config.prior.scale, 0.25);
   EXPECT_FALSE(parse_motion_args({"--data", "a.csv", "--prior-scale", "0"}, error));
+  const auto hist = parse_motion_args({"--data", "a.csv", "--history", "0.8"}, error);
+  ASSERT_TRUE(hist) << error;
+  EXPECT_EQ(hist->config.history_s, 0.8);
+  EXPECT_FALSE(parse_motion_args({"--data", "a.csv", "--history", "-1"}, error));
   const auto bins = parse_motion_args({"--data", "a.csv", "--speed-bins", "0.1,0.5,1.2"}, error);
   ASSERT_TRUE(bins) << error;
   EXPECT_EQ(bins->config.speed_bins, (std::vector<double>{0.1, 0.5, 1.2}));

@@ -42,7 +42,7 @@ TEST(MotionData, RealPedestrianFilesGiveConsistentResults) {
   ASSERT_EQ(run(out), 0) << slurp(out.string() + ".err");
   const auto j = nlohmann::json::parse(slurp(out / "motion.json"));
   ASSERT_EQ(j["files"].size(), 3u);
-  const std::vector<std::string> models = {"cv", "beta-0.61", "beta-1.59", "marginal", "stationary"};
+  const std::vector<std::string> models = {"cv", "beta-0.61", "beta-1.59", "marginal", "marginal-history", "stationary"};
   for (const auto& f : j["files"]) {
     const std::string name = f["name"];
     const double dt = f["dt_s"];
@@ -84,6 +84,9 @@ TEST(MotionData, RealPedestrianFilesGiveConsistentResults) {
     }
   }
   for (const auto& m : models) EXPECT_TRUE(j["pooled"][m]["q_fit"].is_number()) << m;
+  // The β posterior explains these pedestrians better than the prior (1.03 against
+  // 1.80 nats on 2026-12-25): most of them keep walking.
+  EXPECT_LT(j["pooled"]["marginal-history"]["nll_fit"].get<double>(), j["pooled"]["marginal"]["nll_fit"].get<double>());
   ASSERT_EQ(j["kstudy"]["rows"].size(), 5u);
   const std::string md = slurp(out / "motion.md");
   EXPECT_NE(md.find("## Fitted q"), std::string::npos);

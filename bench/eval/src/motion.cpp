@@ -65,6 +65,7 @@ std::vector<MotionModelSpec> default_motion_models() {
           {"beta-0.61", MotionKind::FixedBeta, 0.61},
           {"beta-1.59", MotionKind::FixedBeta, 1.59},
           {"marginal", MotionKind::Marginal, 0.0},
+          {"marginal-history", MotionKind::MarginalHistory, 0.0},
           {"stationary", MotionKind::Stationary, 0.0}};
 }
 
@@ -79,6 +80,7 @@ void MotionEvalConfig::validate(Validator& v) const {
   v.check(std::isfinite(q_min) && q_min > 0.0, "q_min", q_min, "must be > 0");
   v.check(std::isfinite(q_max) && q_max > q_min, "q_max", q_max, "must be > q_min");
   v.nested("prior", prior);
+  v.check(std::isfinite(history_s) && history_s > 0.0, "history_s", history_s, "must be > 0 (s)");
   v.check(!models.empty(), "models", models.size(), "must name at least one model");
   for (std::size_t i = 0; i < speed_bins.size(); ++i) {
     v.check(std::isfinite(speed_bins[i]) && speed_bins[i] > (i == 0 ? 0.0 : speed_bins[i - 1]),
@@ -158,6 +160,27 @@ double filter_innovation_nll(const std::vector<hal::sim::Trajectory>& tracks, co
 
 namespace {
 
+/// The β posterior's weights at origin i of a track: conditioned on the filtered
+/// velocity nearest history_s before it (at least half as old), else the prior.
+void origin_weights(const hal::sim::Trajectory& tr, const std::vector<PersonState4>& st, std::size_t i,
+                    std::span<const double> betas, const MotionEvalConfig& cfg, std::span<double> w) {
+  planning::PastVelocity past;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t h = i; h-- > 0;) {
+    const double age = tr.t[i] - tr.t[h];
+    if (age < 0.5 * cfg.history_s) continue;
+    const double off = std::abs(age - cfg.history_s);
+    if (off >= best) break;
+    best = off;
+    past.valid = true;
+    past.age_s = age;
+    past.v = st[h].v;
+    past.cov = st[h].cov.bottomRightCorner<2, 2>();
+  }
+  (void)planning::intention_posterior_weights(betas, past, st[i].v, st[i].cov.bottomRightCorner<2, 2>(),
+                                              cfg.default_q, w);
+}
+
 FileResult evaluate_impl(const std::vector<hal::sim::Trajectory>& tracks, const std::string& name,
                          const MotionEvalConfig& cfg, std::vector<std::vector<Pair>>* keep) {
   Validator v("motion");
@@ -196,6 +219,9 @@ FileResult evaluate_impl(const std::vector<hal::sim::Trajectory>& tracks, const 
   states.reserve(tracks.size());
   for (const auto& tr : tracks) states.push_back(filter_track(tr, fcfg));
   const auto betas = planning::stratified_beta_samples(cfg.prior);
+  const bool any_history = std::any_of(cfg.models.begin(), cfg.models.end(),
+                                       [](const MotionModelSpec& m) { return m.kind == MotionKind::MarginalHistory; });
+  std::vector<double> weights(betas.size());
 
   std::vector<std::vector<Pair>> pairs(cfg.models.size());
   const auto min_origin = static_cast<std::size_t>(cfg.min_observed - 1);
@@ -203,6 +229,7 @@ FileResult evaluate_impl(const std::vector<hal::sim::Trajectory>& tracks, const 
     const auto& tr = tracks[ti];
     for (std::size_t i = min_origin; i < tr.t.size(); ++i) {
       const PersonState4& x = states[ti][i];
+      if (any_history) origin_weights(tr, states[ti], i, betas, fcfg, weights);
       bool any = false;
       std::vector<double> disp_sum(cfg.models.size(), 0.0);
       int steps = 0;
@@ -226,9 +253,10 @@ FileResult evaluate_impl(const std::vector<hal::sim::Trajectory>& tracks, const 
             g.cov = x.cov.topLeftCorner<2, 2>();
             s = t;
           } else {
-            const planning::IntentionMoments mo = spec.kind == MotionKind::Marginal
-                                                      ? planning::intention_moments(t, betas)
-                                                      : planning::intention_moments_fixed(t, spec.beta);
+            const planning::IntentionMoments mo =
+                spec.kind == MotionKind::Marginal          ? planning::intention_moments(t, betas)
+                : spec.kind == MotionKind::MarginalHistory ? planning::intention_moments_weighted(t, betas, weights)
+                                                           : planning::intention_moments_fixed(t, spec.beta);
             g = planning::predict_position(x, mo, 0.0);
             s = mo.s;
           }
@@ -260,7 +288,7 @@ FileResult evaluate_impl(const std::vector<hal::sim::Trajectory>& tracks, const 
         hm[static_cast<std::size_t>(k - 1)].k = k;
         hm[static_cast<std::size_t>(k - 1)].horizon_s = k * fr.dt;
       }
-      std::vector<double> comp(betas.size());
+      std::vector<double> comp(betas.size()), w(betas.size());
       for (const Pair& p : pm) {
         HorizonMetrics& h = hm[static_cast<std::size_t>(p.k - 1)];
         const Eigen::Vector2d d(p.dx, p.dy);
@@ -269,13 +297,21 @@ FileResult evaluate_impl(const std::vector<hal::sim::Trajectory>& tracks, const 
         const double m2 = mahalanobis2(d, S);
         const double nll = pair_nll(p, q);
         double nll_mix = nll;
-        if (spec.kind == MotionKind::Marginal) {
-          // The mixture itself: one Gaussian per β sample, equal weights.
+        if (spec.kind == MotionKind::Marginal || spec.kind == MotionKind::MarginalHistory) {
+          // The mixture itself: one Gaussian per β sample, weighted by the prior or the posterior.
           const PersonState4& x = states[p.track][p.origin];
           const Eigen::Vector2d obs = tracks[p.track].p[p.j];
+          const double u = 1.0 / static_cast<double>(betas.size());
+          if (spec.kind == MotionKind::MarginalHistory) {
+            origin_weights(tracks[p.track], states[p.track], p.origin, betas, fcfg, w);
+          } else {
+            std::fill(w.begin(), w.end(), u);
+          }
           for (std::size_t b = 0; b < betas.size(); ++b) {
             const Gaussian2 g = planning::predict_position_for_beta(x, p.t, betas[b], q);
-            comp[b] = -gaussian_nll(obs - g.mean, g.cov);
+            // ln(w_b / (1/K)) shifts each component so that the mean below is the weighted sum.
+            comp[b] = w[b] > 0.0 ? -gaussian_nll(obs - g.mean, g.cov) + std::log(w[b] / u)
+                                 : -std::numeric_limits<double>::infinity();
           }
           nll_mix = -log_sum_exp_mean(comp);
         }

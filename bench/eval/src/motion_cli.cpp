@@ -33,7 +33,8 @@ std::string motion_usage() {
          "Scores the people motion model (DESIGN 4.3) on pedestrian trajectories in the t_s,id,x_m,y_m\n"
          "format: each track is filtered by a constant-velocity Kalman filter; from every sample with at\n"
          "least --min-obs observations the models cv, beta-0.61, beta-1.59, marginal (Gamma(1,1), K\n"
-         "samples) and stationary predict every later sample up to --horizon s ahead. Reports ADE, FDE,\n"
+         "samples), marginal-history (its beta posterior given the velocity --history s before) and\n"
+         "stationary predict every later sample up to --horizon s ahead. Reports ADE, FDE,\n"
          "NLL and 1-sigma / 2-sigma coverage per horizon at the fitted q and at the planner's q, and\n"
          "the K study of the marginal. Writes motion.json, motion.md and PNG plots.\n"
          "  --data FILE...     trajectory CSV files (e.g. ../shared/data/pedestrians/*.csv)\n"
@@ -48,6 +49,7 @@ std::string motion_usage() {
          "  --samples K        beta samples of the marginal model (default 20)\n"
          "  --prior-shape K    shape of the marginal's Gamma prior on beta (default 1)\n"
          "  --prior-scale S    its scale, 1/s (default 1; the prior mean of beta is K x S)\n"
+         "  --history S        s, marginal-history: condition on the velocity this long before (default 1)\n"
          "  --speed-bins A,B.. m/s, increasing: the pooled q is also fitted per bin of the filtered\n"
          "                     speed at the origin (default 0.1,0.3,0.6,1,1.5)\n"
          "  --quiet            no table on stdout\n"
@@ -130,6 +132,8 @@ std::optional<MotionCommand> parse_motion_args(const std::vector<std::string>& a
       if (!positive(c.config.prior.shape)) return std::nullopt;
     } else if (a == "--prior-scale") {
       if (!positive(c.config.prior.scale)) return std::nullopt;
+    } else if (a == "--history") {
+      if (!positive(c.config.history_s)) return std::nullopt;
     } else if (a == "--samples") {
       if (!integer(c.config.prior.samples, 1, 1000)) return std::nullopt;
     } else {

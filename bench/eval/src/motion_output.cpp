@@ -36,6 +36,7 @@ const char* kind_name(MotionKind k) {
   switch (k) {
     case MotionKind::FixedBeta: return "fixed-beta";
     case MotionKind::Marginal: return "marginal";
+    case MotionKind::MarginalHistory: return "marginal-history";
     case MotionKind::Stationary: return "stationary";
   }
   return "?";
@@ -189,7 +190,7 @@ std::string motion_json(const MotionResult& r, const std::vector<KStudyRow>& ks)
       mj["nll_fit"] = num(m.nll_fit);
       mj["nll_default"] = num(m.nll_default);
       Json hs = Json::array();
-      const bool mix = m.spec.kind == MotionKind::Marginal;
+      const bool mix = m.spec.kind == MotionKind::Marginal || m.spec.kind == MotionKind::MarginalHistory;
       for (std::size_t k = 0; k < m.at_fit.size(); ++k) {
         const HorizonMetrics& a = m.at_fit[k];
         Json hj;
@@ -254,7 +255,9 @@ std::string motion_markdown(const MotionResult& r, const std::vector<KStudyRow>&
      << " m/s). Every sample with ≥ " << c.min_observed
      << " observations is a prediction origin; the truth is every later sample up to " << fmt(1, c.max_horizon_s)
      << " s ahead. Marginal: Gamma(" << sig(c.prior.shape) << ", " << sig(c.prior.scale) << "), K = "
-     << c.prior.samples << " stratified β, moment-matched (mixture NLL given too). Stationary: mean p0, "
+     << c.prior.samples << " stratified β, moment-matched (mixture NLL given too). Marginal-history: the same β "
+     << "weighted by the posterior given the filtered velocity " << sig(c.history_s)
+     << " s before the origin (the likelihood at q = " << sig(c.default_q) << "). Stationary: mean p0, "
      << "covariance P_pp + q t I (q in m²/s). Coverage: share of truths inside the 1σ / 2σ ellipse; a calibrated "
      << "Gaussian gives " << fmt(1, 100.0 * ellipse_mass(1.0)) << " % / " << fmt(1, 100.0 * ellipse_mass(2.0))
      << " %. q fitted by maximum likelihood per file (in-sample) and pooled; planner default q = "
@@ -337,7 +340,7 @@ std::string motion_markdown(const MotionResult& r, const std::vector<KStudyRow>&
     header("NLL nats, fitted q / q = " + sig(c.default_q));
     for (const auto& m : f.models) {
       row(m.spec.name, [&](std::size_t i) { return fmt(2, m.at_fit[i].nll) + " / " + fmt(2, m.at_default[i].nll); });
-      if (m.spec.kind == MotionKind::Marginal) {
+      if (m.spec.kind == MotionKind::Marginal || m.spec.kind == MotionKind::MarginalHistory) {
         row(m.spec.name + " (mixture)",
             [&](std::size_t i) { return fmt(2, m.at_fit[i].nll_mixture) + " / " + fmt(2, m.at_default[i].nll_mixture); });
       }

@@ -26,6 +26,7 @@ namespace carenav::eval {
 enum class MotionKind {
   FixedBeta,   ///< one β (β = 0 is constant velocity): exact Gaussian
   Marginal,    ///< β under the Gamma prior, K stratified samples, moment-matched
+  MarginalHistory,  ///< the same samples reweighted by the person's velocity history_s before (the β posterior)
   Stationary,  ///< mean p0, covariance P_pp + q t I (a random walk; q in m²/s)
 };
 
@@ -35,7 +36,7 @@ struct MotionModelSpec {
   double beta = 0.0;  ///< 1/s, FixedBeta only
 };
 
-/// cv, beta-0.61, beta-1.59, marginal, stationary (issue 6).
+/// cv, beta-0.61, beta-1.59, marginal, marginal-history, stationary (issue 6).
 std::vector<MotionModelSpec> default_motion_models();
 
 struct MotionEvalConfig {
@@ -50,6 +51,10 @@ struct MotionEvalConfig {
   double q_min = 1e-5;                 ///< fit range for q (either unit); a fit at the edge is flagged
   double q_max = 1e2;
   planning::IntentionPriorConfig prior;  ///< Gamma(1, 1), K = 20
+  /// s, marginal-history: the velocity estimate the posterior conditions on is the
+  /// sample nearest this long before the origin, at least half as old (else the
+  /// prior); its likelihood uses default_q (so the weights do not move with the fit).
+  double history_s = 1.0;
   std::vector<MotionModelSpec> models = default_motion_models();
   /// m/s, increasing: the pooled fit is repeated per bin of the filtered speed at
   /// the origin (does a standing person need the walker's q?).
