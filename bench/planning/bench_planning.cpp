@@ -128,7 +128,8 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
   // 5: pa with constant rollouts (the classic DWA's; pa's default is ramped).
   // 6: pa without the score bound (the early exit at reject_above only).
   // 7: pa with its defaults before 2026-12-25 (step policy, weight 2, braking rule).
-  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa", "pa", "pa", "pa"};
+  // 8: pa with each person's β conditioned on their velocity a second before (history_s 1).
+  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa", "pa", "pa", "pa", "pa"};
   const bool open = state.range(2) == 1;
   const auto map = open ? hall_map() : ward_map();
   PlannerConfig cfg;
@@ -145,6 +146,7 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     cfg.collision_probability.weight = 2.0;
     cfg.collision_probability.fallback_margin = 0.1;
   }
+  if (state.range(0) == 8) cfg.collision_probability.people.history_s = 1.0;
   Planner planner(map, cfg);
   if (!planner.set_goal({37.0, 10.0})) state.SkipWithError("goal refused");
   const Eigen::Vector2d base(10.0, 10.0);
@@ -202,13 +204,15 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     state.counters["slowest_only"] = static_cast<double>(c->stats().slowest_only) / i;
     // Cycles with a finite score bound (a probe within reject_above).
     state.counters["bounded"] = static_cast<double>(c->stats().bounded_cycles) / i;
+    // People predicted with their β posterior, per cycle (history_s).
+    state.counters["conditioned"] = static_cast<double>(c->stats().conditioned) / i;
   }
   static const char* kLabels[] = {"",  "", "", " step/no-unexplored", " full evaluation", " constant rollouts",
-                                  " no score bound", " previous defaults"};
+                                  " no score bound", " previous defaults", " beta from history"};
   state.SetLabel(std::string(cfg.variant) + kLabels[state.range(0)] + (open ? " open hall" : " corridor"));
 }
 BENCHMARK(BM_PlannerCyclePeople)
-    ->ArgsProduct({{0, 1, 2, 3, 4, 5, 6, 7}, {0, 10, 30, 60, 100}, {0, 1}})
+    ->ArgsProduct({{0, 1, 2, 3, 4, 5, 6, 7, 8}, {0, 10, 30, 60, 100}, {0, 1}})
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(0.5);
 
