@@ -79,8 +79,9 @@ planner:
   #   early_exit: true      # stop on candidates certain to be rejected (same decisions; false: all in full)
   #   score_bound: true     # with early_exit, also on candidates certain to cost more than one evaluated (same choice)
   #   beta: 0.61            # 1/s, pa-beta only (thesis: 0.61 and 1.59)
-  #   q: 0.12               # m²/s³, people's acceleration noise (ETH/UCY fit, carenav-eval motion)
-  #   q_standing: 0.12      # m²/s³ for people at standing_speed (0.05 m/s) or slower; linear up to walking_speed (0.3)
+  #   history_s: 1.0        # s: each person's β conditioned on their velocity this long before (0: the prior for all)
+  #   q: 0.055              # m²/s³, people's acceleration noise (ETH/UCY fit with the history, carenav-eval motion)
+  #   q_standing: 0.055     # m²/s³ for people at standing_speed (0.05 m/s) or slower; linear up to walking_speed (0.3)
 
 perception:                # where the planner's people come from
   mode: pipeline           # pipeline: the estimation stack; people from the laser tracker (estimation.people_tracker)

@@ -127,8 +127,8 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
   // exit (every candidate in full, the reference the early exit must match).
   // 5: pa with constant rollouts (the classic DWA's; pa's default is ramped).
   // 6: pa without the score bound (the early exit at reject_above only).
-  // 7: pa with its defaults before 2026-12-25 (step policy, weight 2, braking rule).
-  // 8: pa with each person's β conditioned on their velocity a second before (history_s 1).
+  // 7: pa with its defaults before 2026-12-25 (step policy, weight 2, braking rule, no history, q 0.12).
+  // 8: pa without the β posterior (history_s 0, q 0.12: the defaults until the evening of 2026-12-25).
   static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa", "pa", "pa", "pa", "pa"};
   const bool open = state.range(2) == 1;
   const auto map = open ? hall_map() : ward_map();
@@ -145,8 +145,13 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     cfg.collision_probability.policy = "step";
     cfg.collision_probability.weight = 2.0;
     cfg.collision_probability.fallback_margin = 0.1;
+    cfg.collision_probability.people.history_s = 0.0;
+    cfg.collision_probability.people.q = cfg.collision_probability.people.q_standing = 0.12;
   }
-  if (state.range(0) == 8) cfg.collision_probability.people.history_s = 1.0;
+  if (state.range(0) == 8) {
+    cfg.collision_probability.people.history_s = 0.0;
+    cfg.collision_probability.people.q = cfg.collision_probability.people.q_standing = 0.12;
+  }
   Planner planner(map, cfg);
   if (!planner.set_goal({37.0, 10.0})) state.SkipWithError("goal refused");
   const Eigen::Vector2d base(10.0, 10.0);
@@ -208,7 +213,7 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     state.counters["conditioned"] = static_cast<double>(c->stats().conditioned) / i;
   }
   static const char* kLabels[] = {"",  "", "", " step/no-unexplored", " full evaluation", " constant rollouts",
-                                  " no score bound", " previous defaults", " beta from history"};
+                                  " no score bound", " previous defaults", " no history, q 0.12"};
   state.SetLabel(std::string(cfg.variant) + kLabels[state.range(0)] + (open ? " open hall" : " corridor"));
 }
 BENCHMARK(BM_PlannerCyclePeople)

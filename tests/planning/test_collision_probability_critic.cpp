@@ -297,6 +297,35 @@ TEST(CollisionProbabilityCritic, StalePeopleAreIgnoredAndCounted) {
   EXPECT_EQ(f.critic.stats().stale_people, 1u);
 }
 
+TEST(CollisionProbabilityCritic, HistoryConditionsAWalkerAfterASecondOfSnapshots) {
+  // pa's default: the critic keeps each person's velocity by id; from about a
+  // second of snapshots on, a walker who kept their speed gets the posterior, which
+  // expects them to keep walking: a walker from behind is riskier than the prior says.
+  Fixture f;
+  ASSERT_NE(f.critic.velocity_history(), nullptr);
+  CollisionProbabilityConfig off;
+  off.people.history_s = 0.0;
+  Fixture g(off);
+  EXPECT_EQ(g.critic.velocity_history(), nullptr);
+  for (Fixture* x : {&f, &g}) x->add(-1.5, 5.0, 1.4, 0.0);
+  for (int i = 0; i <= 10; ++i) {
+    for (Fixture* x : {&f, &g}) {
+      x->world.people_stamp = i * 100 * kNsPerMillisecond;
+      x->ctx.rollout_start = x->world.people_stamp;
+      x->run();
+      x->run();  // the same snapshot twice: recorded once
+    }
+    EXPECT_EQ(f.critic.people_model().conditioned_people(), i >= 5 ? 1 : 0) << i;
+  }
+  EXPECT_EQ(f.critic.stats().conditioned, 12u);  // cycles 5..10, two calls each
+  EXPECT_EQ(g.critic.stats().conditioned, 0u);
+  EXPECT_GT(f.risk(3), g.risk(3) + 0.05) << "standing still, the walker from behind reaches the robot";
+  // A stale snapshot is not recorded and conditions nobody.
+  f.ctx.rollout_start = f.world.people_stamp + 5 * kNsPerSecond;
+  f.run();
+  EXPECT_EQ(f.critic.people_model().conditioned_people(), 0);
+}
+
 TEST(CollisionProbabilityCritic, StaticObstaclesUnderPoseUncertainty) {
   // A wall 0.55 m beside the straight path: clear of the nominal footprint (0.4 m),
   // hit by the sigma points once the pose is uncertain by 10 cm.

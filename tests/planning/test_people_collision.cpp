@@ -289,6 +289,7 @@ TEST(PeopleCollision, HistoryConditionsEachPersonsBeta) {
   cfg.history_s = 1.0;
   PeopleCollisionModel m(cfg, kSteps, kDt, 4);
   PeopleCollisionConfig plain_cfg;
+  plain_cfg.history_s = 0.0;
   PeopleCollisionModel plain(plain_cfg, kSteps, kDt, 4);
   const std::vector<PersonEstimate> people{person(-3.0, 0.5, 1.3, 0.0), person(3.0, -0.5, -1.0, 0.0)};
   PastVelocity none;

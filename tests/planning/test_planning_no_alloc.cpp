@@ -105,12 +105,13 @@ TEST(NoAllocation, PlannerCyclesWithPaAndPeople) {
   // The probabilistic variants: people model, static sigma points, the safety rule.
   const auto map = test::corridor_map(20.0, 3.0, 0.05, 0.1);
   std::uint64_t cut = 0, settled = 0;
-  for (const char* variant : {"pa", "pa-beta", "pa-history"}) {
+  for (const char* variant : {"pa", "pa-beta", "pa-no-history"}) {
     for (const char* policy : {"trajectory", "step", "step-ramp"}) {
       PlannerConfig cfg;
-      const bool history = std::string(variant) == "pa-history";  // the β posterior: its history and weights
-      cfg.variant = history ? "pa" : variant;
-      if (history) cfg.collision_probability.people.history_s = 1.0;
+      // pa's default: the β posterior, with its history and weights; also without.
+      const bool history = std::string(variant) == "pa";
+      cfg.variant = std::string(variant) == "pa-beta" ? "pa-beta" : "pa";
+      if (std::string(variant) == "pa-no-history") cfg.collision_probability.people.history_s = 0.0;
       cfg.collision_probability.policy = std::string(policy) == "trajectory" ? "trajectory" : "step";
       if (std::string(policy) == "step-ramp") cfg.dwa.rollout = "ramp";  // ramped rollouts too
       Planner planner(map, cfg);
@@ -123,6 +124,8 @@ TEST(NoAllocation, PlannerCyclesWithPaAndPeople) {
       if (history) {
         ASSERT_NE(c->velocity_history(), nullptr);
         EXPECT_GT(c->stats().conditioned, 0u);
+      } else {
+        EXPECT_EQ(c->velocity_history(), nullptr);
       }
     }
   }

@@ -37,15 +37,18 @@ struct PeopleCollisionConfig {
   Intention intention = Intention::kMarginal;  ///< β marginalised under the prior, or one fixed β
   double beta = 0.61;                ///< 1/s, the fixed β (thesis: 0.61 and 1.59)
   IntentionPriorConfig prior;        ///< the Gamma prior on β and its K samples
-  /// m²/s³, people's acceleration noise density: the β-marginalised model's
-  /// maximum-likelihood value on the ETH/UCY files (`carenav-eval motion`, pooled).
-  /// It applies to people whose estimated speed |v̂| is walking_speed or more.
-  double q = 0.12;
+  /// m²/s³, people's acceleration noise density: the maximum-likelihood value on
+  /// the ETH/UCY files (`carenav-eval motion --default-q 0.12`, pooled) of the model
+  /// the planner runs, β conditioned on the history (marginal-history). With the
+  /// posterior's weights at the same q the fit is flat down to ≈ 0.03, which
+  /// collided more on fresh scenario episodes (README). Without the history the
+  /// marginal fits 0.12. It applies to people whose estimated speed |v̂| is
+  /// walking_speed or more.
+  double q = 0.055;
   /// m²/s³, the density for people at standing_speed or slower; linear in |v̂|
-  /// between the two speeds. The ETH/UCY fits by speed differ (`carenav-eval
-  /// motion`, "Pooled q by the filtered speed"): ≈ 0 below 0.05 m/s, about 0.1 at
-  /// 0.1–0.3 m/s and 0.2 above. Equal to q: one density for everyone.
-  double q_standing = 0.12;
+  /// between the two speeds (the ETH/UCY fits by speed: README, motion section).
+  /// Equal to q: one density for everyone.
+  double q_standing = 0.055;
   double standing_speed = 0.05;  ///< m/s
   double walking_speed = 0.3;    ///< m/s
   /// The density for a person estimated at `speed` m/s.
@@ -57,7 +60,7 @@ struct PeopleCollisionConfig {
   /// s: β marginalised, each person's β samples reweighted by how their velocity
   /// changed over the last history_s (intention_posterior.hpp): a steady walker is
   /// expected to keep walking, a slowing one to stop. 0: the prior for everyone.
-  double history_s = 0.0;
+  double history_s = 1.0;
   RobotUncertaintyConfig robot;
   /// Pairs whose disc mass is provably below this (strip bound) count as 0: the
   /// error per pair is at most this. 1e-6 skips most pairs of a crowd.
