@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "carenav/planning/prediction/intention_posterior.hpp"
+#include "past_velocity.hpp"
 
 namespace carenav::planning {
 namespace {
@@ -15,14 +16,8 @@ constexpr double kQ = 0.12;
 
 std::vector<double> prior_betas() { return stratified_beta_samples(IntentionPriorConfig{}); }
 
-PastVelocity past(double vx, double vy, double age, double var = 0.01) {
-  PastVelocity p;
-  p.valid = true;
-  p.age_s = age;
-  p.v = {vx, vy};
-  p.cov = var * Eigen::Matrix2d::Identity();
-  return p;
-}
+/// The velocity `age` s ago, σ = 0.1 m/s unless given.
+PastVelocity past(double vx, double vy, double age, double var = 0.01) { return test::past_velocity(vx, vy, age, var); }
 
 double mean_beta(const std::vector<double>& b, const std::vector<double>& w) {
   return std::inner_product(b.begin(), b.end(), w.begin(), 0.0);

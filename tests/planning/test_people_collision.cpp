@@ -9,6 +9,7 @@
 
 #include "carenav/planning/collision/gaussian_disc.hpp"
 #include "carenav/planning/collision/people_collision.hpp"
+#include "past_velocity.hpp"
 
 namespace carenav::planning {
 namespace {
@@ -273,13 +274,9 @@ TEST(PeopleCollision, MixtureUnexploredTimesAreTheComponentsMean) {
   EXPECT_GT(std::abs(rm.beyond[0] - rmm.beyond[0]), 1e-4) << "the mixture must not be the moment-matched Gaussian";
 }
 
+/// A second ago, σ = 0.05 m/s unless given.
 PastVelocity past_velocity(double vx, double vy, double age = 1.0, double var = 0.0025) {
-  PastVelocity p;
-  p.valid = true;
-  p.age_s = age;
-  p.v = {vx, vy};
-  p.cov = var * Eigen::Matrix2d::Identity();
-  return p;
+  return test::past_velocity(vx, vy, age, var);
 }
 
 TEST(PeopleCollision, HistoryConditionsEachPersonsBeta) {
