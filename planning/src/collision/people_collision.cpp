@@ -116,7 +116,7 @@ PeopleCollisionModel::PeopleCollisionModel(const PeopleCollisionConfig& cfg, int
   step_moments_.resize(static_cast<std::size_t>(steps_) * static_cast<std::size_t>(comps_));
   const std::size_t K = betas_.size();
   conditioning_ = K > 0 && cfg_.history_s > 0.0;
-  weights_.assign(static_cast<std::size_t>(max_people_) * std::max<std::size_t>(K, 1),
+  weights_.assign(static_cast<std::size_t>(max_people_) * weight_stride(),
                   K > 0 ? 1.0 / static_cast<double>(K) : 1.0);
   conditioned_.assign(static_cast<std::size_t>(max_people_), 0);
   if (conditioning_ && comps_ == 1) {
@@ -216,7 +216,7 @@ void PeopleCollisionModel::predict(std::span<const PersonEstimate> people, doubl
     state_[uj] = x;
     radius_[uj] = std::max(pe.radius, 0.0);
     q_[uj] = cfg_.q_at_speed(x.v.norm());  // after the repair: v is finite
-    double* w = weights_.data() + uj * std::max<std::size_t>(K, 1);
+    double* w = weights_.data() + uj * weight_stride();
     conditioned_[uj] = conditioning && e < past.size() &&
                        intention_posterior_weights(betas_, past[e], x.v, x.cov.bottomRightCorner<2, 2>(), q_[uj],
                                                    {w, K});
@@ -483,7 +483,7 @@ void PeopleCollisionModel::evaluate_chunk(const TrajectoryBatch& b, const int* i
         });
       } else {
         // Mixture: the person's disc mass is the components' weighted mean, then one factor.
-        const double* wj = weights_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(comps_);
+        const double* wj = person_weights(j);
         double* acc = acc_.data();
         for (int a = 0; a < na; ++a) acc[act[a]] = 0.0;
         bool touched = false;
@@ -594,7 +594,7 @@ double PeopleCollisionModel::beyond_probability(const TrajectoryBatch& b, int i,
   double survive = 1.0;
   for (int j = 0; j < n_people_; ++j) {
     // The geometry from the mean at the last step (the components' weighted mean in a mixture).
-    const double* wj = weights_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(comps_);
+    const double* wj = person_weights(j);
     double lx = 0.0, ly = 0.0;
     for (int c = 0; c < comps_; ++c) {
       const std::size_t a = at(j, steps - 1, c);

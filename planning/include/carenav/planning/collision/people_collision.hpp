@@ -13,6 +13,7 @@
 // rest are evaluated per trajectory in step-major struct-of-arrays loops, the
 // same bound first, then the closed-form series when the combined Gaussian is
 // wider than the disc (most pairs late in the horizon), else the quadrature.
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -225,7 +226,10 @@ class PeopleCollisionModel {
   bool conditioning_ = false;
   std::vector<IntentionMoments> beta_step_;    ///< [k × K + c]
   std::vector<IntentionMoments> beta_beyond_;  ///< [n × K + c]
-  std::vector<double> weights_;                ///< [j × K + c]
+  std::vector<double> weights_;                ///< [j × weight_stride() + c]
+  std::size_t weight_stride() const { return std::max<std::size_t>(betas_.size(), 1); }
+  /// Person j's K weights (a mixture's component weights).
+  const double* person_weights(int j) const { return weights_.data() + static_cast<std::size_t>(j) * weight_stride(); }
   std::vector<std::uint8_t> conditioned_;      ///< per person
   std::vector<IntentionMoments> person_beyond_;  ///< [j × beyond_n_ + n]
   std::vector<IntentionMoments> own_steps_;      ///< one person's step moments, scratch
