@@ -76,6 +76,7 @@ planner:
   #   step_discount: 0.9
   #   reject_above: 0.5     # riskier candidates are rejected; if all are, the safety rule (status min_risk):
   #   fallback_margin: 0.0  #   keeps the slowest candidate within this risk of the least risky one (0: the least risky)
+  #   fallback_rule: least_risk  # or latest_contact: the longest expected contact-free time over the horizon
   #   early_exit: true      # stop on candidates certain to be rejected (same decisions; false: all in full)
   #   score_bound: true     # with early_exit, also on candidates certain to cost more than one evaluated (same choice)
   #   beta: 0.61            # 1/s, pa-beta only (thesis: 0.61 and 1.59)

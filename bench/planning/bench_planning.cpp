@@ -129,7 +129,9 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
   // 6: pa without the score bound (the early exit at reject_above only).
   // 7: pa with its defaults before 2026-12-25 (step policy, weight 2, braking rule, no history, q 0.12).
   // 8: pa without the β posterior (history_s 0, q 0.12: the defaults until the evening of 2026-12-25).
-  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa", "pa", "pa", "pa", "pa"};
+  // 9: pa without the β posterior at the current q (the history's own effect).
+  // 10: pa whose safety rule keeps the latest expected contact (fallback_rule).
+  static const char* kVariants[] = {"gdwa", "gdwa-mo", "pa", "pa", "pa", "pa", "pa", "pa", "pa", "pa", "pa"};
   const bool open = state.range(2) == 1;
   const auto map = open ? hall_map() : ward_map();
   PlannerConfig cfg;
@@ -148,6 +150,8 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     cfg.collision_probability.people.history_s = 0.0;
     cfg.collision_probability.people.q = cfg.collision_probability.people.q_standing = 0.12;
   }
+  if (state.range(0) == 9) cfg.collision_probability.people.history_s = 0.0;
+  if (state.range(0) == 10) cfg.collision_probability.fallback_rule = "latest_contact";
   if (state.range(0) == 8) {
     cfg.collision_probability.people.history_s = 0.0;
     cfg.collision_probability.people.q = cfg.collision_probability.people.q_standing = 0.12;
@@ -197,6 +201,9 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     ++i;
   }
   report(state, us);
+  // From the 11th cycle on, every person has a second of history (history_s):
+  // the first ones predict everybody with the prior.
+  if (us.size() > 10) state.counters["p99_from_1s_us"] = percentile({us.begin() + 10, us.end()}, 0.99);
   // Trajectories free of obstacles (the ones the people critics scored), per cycle.
   state.counters["scored"] = i > 0 ? valid / i : 0.0;
   if (const auto* c = static_cast<const CollisionProbabilityCritic*>(planner.critics().find(CollisionProbabilityCritic::kName));
@@ -213,11 +220,11 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     state.counters["conditioned"] = static_cast<double>(c->stats().conditioned) / i;
   }
   static const char* kLabels[] = {"",  "", "", " step/no-unexplored", " full evaluation", " constant rollouts",
-                                  " no score bound", " previous defaults", " no history, q 0.12"};
+                                  " no score bound", " previous defaults", " no history, q 0.12", " no history", " latest contact"};
   state.SetLabel(std::string(cfg.variant) + kLabels[state.range(0)] + (open ? " open hall" : " corridor"));
 }
 BENCHMARK(BM_PlannerCyclePeople)
-    ->ArgsProduct({{0, 1, 2, 3, 4, 5, 6, 7, 8}, {0, 10, 30, 60, 100}, {0, 1}})
+    ->ArgsProduct({{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10}, {0, 10, 30, 60, 100}, {0, 1}})
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(0.5);
 

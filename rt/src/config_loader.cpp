@@ -290,6 +290,7 @@ void read_planner(YamlMap m, planning::PlannerConfig& p) {
     o.get("step_discount", c.step_discount);
     o.get("reject_above", c.reject_above);
     o.get("fallback_margin", c.fallback_margin);
+    o.get("fallback_rule", c.fallback_rule);
     o.get("early_exit", c.early_exit);
     o.get("until_goal", c.until_goal);
     o.get("score_bound", c.score_bound);

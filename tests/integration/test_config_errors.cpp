@@ -141,8 +141,10 @@ TEST_F(ConfigErrors, UnknownPlannerVariantListsTheKnownOnes) {
 
 TEST_F(ConfigErrors, CollisionProbabilityKeysAreValidated) {
   const auto m = error_of(std::string(kValid) +
-                          "planner: {collision_probability: {policy: sometimes, reject_above: 0, beta: -1}}\n");
+                          "planner: {collision_probability: {policy: sometimes, reject_above: 0, beta: -1, "
+                          "fallback_rule: bravest}}\n");
   expect_contains(m, "planner.collision_probability.policy = sometimes: must be trajectory or step");
+  expect_contains(m, "planner.collision_probability.fallback_rule = bravest: must be least_risk or latest_contact");
   expect_contains(m, "planner.collision_probability.reject_above = 0: must be in (0, 1]");
   expect_contains(m, "planner.collision_probability.beta = -1: must be finite and >= 0 (1/s)");
   expect_contains(error_of(std::string(kValid) + "planner: {collision_probability: {polcy: step}}\n"),

@@ -263,6 +263,66 @@ TEST(CollisionProbabilityCritic, SafetyRulePrefersTheSlowestOfTheNearlyLeastRisk
   EXPECT_FALSE(v.ok());
 }
 
+TEST(CollisionProbabilityCritic, LatestContactRuleKeepsTheLongestContactFreeTime) {
+  // Surrounded, every candidate past the bound: the rule keeps the candidate
+  // whose expected contact-free time Σ_k Π_{m≤k} (1 − P_m) is the longest.
+  CollisionProbabilityConfig c;
+  c.reject_above = 0.05;
+  c.fallback_rule = "latest_contact";
+  c.early_exit = false;
+  Fixture f(c);
+  f.add(1.9, 5.0, -0.5, 0.0);
+  f.add(1.0, 5.9, 0.0, -0.5);
+  f.add(1.0, 4.1, 0.0, 0.5);
+  f.add(0.1, 5.0, 0.5, 0.0);
+  f.run();
+  ASSERT_TRUE(f.critic.safety_fallback());
+  ASSERT_EQ(f.valid_count(), 1);
+  int kept = 0;
+  while (!f.batch.valid[static_cast<std::size_t>(kept)]) ++kept;
+  const double longest = f.critic.contact_free_steps(f.batch, kept);
+  for (int i = 0; i < 4; ++i) {
+    const double t = f.critic.contact_free_steps(f.batch, i);
+    EXPECT_GE(t, 0.0);
+    EXPECT_LE(t, 31.0) << "30 steps and the time beyond";
+    EXPECT_LE(t, longest) << i;
+  }
+  // Someone standing just ahead and left, close: the left arc meets them within
+  // a few steps. Someone walking in from far ahead on the line: driving straight
+  // meets them later but more surely. The two rules keep different candidates.
+  const auto scene = [](Fixture& g) {
+    g.add(1.6, 5.45, 0.0, 0.0, 0.03);
+    g.add(4.5, 5.0, -1.2, 0.0, 0.03);
+  };
+  c.reject_above = 1e-3;
+  Fixture latest(c);
+  scene(latest);
+  latest.run();
+  c.fallback_rule = "least_risk";
+  Fixture least(c);
+  scene(least);
+  least.run();
+  ASSERT_TRUE(latest.critic.safety_fallback());
+  ASSERT_TRUE(least.critic.safety_fallback());
+  int a = 0, b = 0;
+  while (!latest.batch.valid[static_cast<std::size_t>(a)]) ++a;
+  while (!least.batch.valid[static_cast<std::size_t>(b)]) ++b;
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LE(latest.critic.contact_free_steps(latest.batch, i), latest.critic.contact_free_steps(latest.batch, a));
+    EXPECT_GE(least.risk(i), least.risk(b));
+  }
+  EXPECT_NE(a, b) << "the scene must tell the rules apart";
+  // Not this critic's batch, or no such trajectory: nothing known.
+  EXPECT_EQ(latest.critic.contact_free_steps(least.batch, 0), 0.0);
+  EXPECT_EQ(latest.critic.contact_free_steps(latest.batch, 4), 0.0);
+  // A bad rule is a configuration error naming the key.
+  c.fallback_rule = "bravest";
+  Validator v("collision_probability");
+  c.validate(v);
+  ASSERT_EQ(v.issues().size(), 1u);
+  EXPECT_EQ(v.issues()[0].key, "collision_probability.fallback_rule");
+}
+
 TEST(CollisionProbabilityCritic, BadTracksGiveNoNaNAndPeopleInsideTheFootprintAreCertainContact) {
   CollisionProbabilityConfig c;
   c.reject_above = 1.0;

@@ -179,6 +179,58 @@ TEST(CollisionProbabilityEarlyExit, SameDecisionsAndRisksAsTheFullEvaluation) {
   RecordProperty("resumed_within", static_cast<int>(resumed_within));
 }
 
+TEST(CollisionProbabilityEarlyExit, LatestContactRuleKeepsWhatTheFullEvaluationKeeps) {
+  // fallback_rule latest_contact: under the safety rule the candidate of the
+  // longest expected contact-free time. With the early exit only those whose
+  // bound (the sum over their evaluated steps) beats the best exact one are
+  // evaluated further; the choice and its risk must be the full evaluation's.
+  const OccupancyGrid map = test::empty_map(200, 200, 0.05);
+  const NavigationFunction nf(map, NavigationFunctionConfig{});
+  Rng rng(20261225);
+  std::uint64_t fallbacks = 0, settled = 0, resumed = 0, scored = 0, differs = 0;
+  for (int n = 0; n < 120; ++n) {
+    Scene s = random_scene(rng, n);
+    s.cfg.fallback_rule = "latest_contact";
+    TrajectoryBatch proto(kTrajectories, kSteps, kDt);
+    for (int a = 0; a < kV; ++a) {
+      for (int w = 0; w < kW; ++w) proto.set_arc(a * kW + w, s.world.X_map_base, 0.2 * a, -1.2 + 0.3 * w);
+    }
+    std::fill(proto.valid.begin(), proto.valid.end(), std::uint8_t{1});
+    std::fill(proto.min_clearance.begin(), proto.min_clearance.end(), 0.0);
+    const Outcome full = evaluate(s, false, proto, nf);
+    const Outcome early = evaluate(s, true, proto, nf);
+    const std::string what = "scene " + std::to_string(n) + " policy " + s.cfg.policy;
+    EXPECT_EQ(early.fallback, full.fallback) << what;
+    ASSERT_EQ(early.valid, full.valid) << what;
+    for (int i = 0; i < kTrajectories; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      if (full.valid[ui]) {
+        EXPECT_EQ(early.risk[ui], full.risk[ui]) << what << " trajectory " << i;
+      }
+    }
+    if (!full.fallback) continue;
+    ++fallbacks;
+    settled += early.stats.settled;
+    resumed += early.stats.resumed;
+    scored += kTrajectories;
+    // The least-risky rule on the same scene keeps another candidate in some.
+    Scene least = s;
+    least.cfg.fallback_rule = "least_risk";
+    least.cfg.fallback_margin = 0.0;
+    if (evaluate(least, false, proto, nf).valid != full.valid) ++differs;
+  }
+  EXPECT_GT(fallbacks, 10u);
+  EXPECT_GT(settled, 5u);
+  // The bound spares candidates the rest of their evaluation (here about a fifth:
+  // many scenes cut at bounds as low as 0.02, where it is loose; in the planner
+  // bench, at the default 0.5, about three fifths).
+  EXPECT_LT(resumed, scored - scored / 10);
+  EXPECT_GT(differs, 2u);
+  RecordProperty("fallbacks", static_cast<int>(fallbacks));
+  RecordProperty("resumed", static_cast<int>(resumed));
+  RecordProperty("differs", static_cast<int>(differs));
+}
+
 TrajectoryBatch arcs(const Scene& s, int n) {
   TrajectoryBatch proto(kTrajectories, kSteps, kDt);
   const double v0 = n % 2 == 1 ? 0.1 : 0.0;

@@ -105,13 +105,14 @@ TEST(NoAllocation, PlannerCyclesWithPaAndPeople) {
   // The probabilistic variants: people model, static sigma points, the safety rule.
   const auto map = test::corridor_map(20.0, 3.0, 0.05, 0.1);
   std::uint64_t cut = 0, settled = 0;
-  for (const char* variant : {"pa", "pa-beta", "pa-no-history"}) {
+  for (const char* variant : {"pa", "pa-beta", "pa-no-history", "pa-latest-contact"}) {
     for (const char* policy : {"trajectory", "step", "step-ramp"}) {
       PlannerConfig cfg;
       // pa's default: the β posterior, with its history and weights; also without.
-      const bool history = std::string(variant) == "pa";
+      const bool history = std::string(variant) == "pa" || std::string(variant) == "pa-latest-contact";
       cfg.variant = std::string(variant) == "pa-beta" ? "pa-beta" : "pa";
       if (std::string(variant) == "pa-no-history") cfg.collision_probability.people.history_s = 0.0;
+      if (std::string(variant) == "pa-latest-contact") cfg.collision_probability.fallback_rule = "latest_contact";
       cfg.collision_probability.policy = std::string(policy) == "trajectory" ? "trajectory" : "step";
       if (std::string(policy) == "step-ramp") cfg.dwa.rollout = "ramp";  // ramped rollouts too
       Planner planner(map, cfg);

@@ -80,6 +80,8 @@ void CollisionProbabilityConfig::validate(Validator& v) const {
           "must be in (0, 1]");
   v.check(std::isfinite(fallback_margin) && fallback_margin >= 0.0 && fallback_margin <= 1.0, "fallback_margin",
           fallback_margin, "must be in [0, 1]");
+  v.check(fallback_rule == "least_risk" || fallback_rule == "latest_contact", "fallback_rule", fallback_rule,
+          "must be least_risk or latest_contact");
   v.check(std::isfinite(beta) && beta >= 0.0, "beta", beta, "must be finite and >= 0 (1/s)");
   v.check(positive(max_age_s), "max_age_s", max_age_s, "must be finite and > 0 (s)");
   v.check(positive(max_pose_sigma_xy), "max_pose_sigma_xy", max_pose_sigma_xy, "must be finite and > 0 (m)");
@@ -110,6 +112,7 @@ CollisionProbabilityCritic::CollisionProbabilityCritic(const CollisionProbabilit
       bound_(static_cast<std::size_t>(max_trajectories), 0),
       redo_(static_cast<std::size_t>(max_trajectories), 0),
       each_(static_cast<std::size_t>(max_trajectories), 0.0),
+      time_(static_cast<std::size_t>(max_trajectories), 0.0),
       arrive_(static_cast<std::size_t>(max_trajectories), steps) {
   if (marginal && cfg.people.history_s > 0.0) {
     history_.emplace(cfg.people.history_s, cfg.max_people, cfg.people.max_person_speed);
@@ -227,10 +230,61 @@ void CollisionProbabilityCritic::evaluate(const TrajectoryBatch& b, const Critic
       r = 1.0;
     }
     risk_[ui] = std::clamp(r, 0.0, 1.0);
-    bound_[ui] = people_.was_cut(i) && !saturated ? 1 : 0;
+    // (The latest-contact rule reads every step: a saturated cut still lacks some.)
+    bound_[ui] = people_.was_cut(i) && (!saturated || cfg_.latest_contact()) ? 1 : 0;
   }
   risk_count_ = b.count;
   risk_batch_ = &b;
+}
+
+double CollisionProbabilityCritic::contact_free_steps(const TrajectoryBatch& b, int i) const {
+  if (risk_batch_ != &b || i < 0 || i >= risk_count_) return 0.0;  // not this critic's last batch
+  const auto ui = static_cast<std::size_t>(i);
+  const double* p = p_step_.data() + b.at(i, 0);
+  // Up to the goal step; the robot then stands at the goal, its survival held.
+  const int last = arrivals_ ? std::min(arrive_[ui] + 1, b.steps) : b.steps;
+  double survive = 1.0, steps = 0.0;
+  for (int k = 0; k < b.steps; ++k) {
+    if (k < last) survive *= 1.0 - p[k];
+    steps += survive;
+  }
+  if (last == b.steps) steps += survive * (1.0 - p_beyond_[ui]);
+  return std::isfinite(steps) ? steps : 0.0;
+}
+
+void CollisionProbabilityCritic::settle_latest_contact(const TrajectoryBatch& b, const CriticContext& ctx,
+                                                       std::span<const std::uint8_t> valid) {
+  // A cut candidate's p_step lacks the people past its cut (p_beyond is 0), so the
+  // same sum over it bounds its contact-free time from above: the ones whose bound
+  // is not above the best exact time cannot win and stay cut.
+  const auto n = static_cast<std::size_t>(b.count);
+  const std::span<const std::uint8_t> redo(redo_.data(), n);
+  for (std::size_t i = 0; i < n; ++i) time_[i] = valid[i] ? contact_free_steps(b, static_cast<int>(i)) : -1.0;
+  // First last cycle's choice and the best bounds, in full: the best exact time.
+  constexpr int kSeeds = 4;
+  std::fill(redo_.begin(), redo_.begin() + static_cast<std::ptrdiff_t>(n), std::uint8_t{0});
+  const int seeds = mark_last_and_best(
+      {redo_.data(), n}, last_best_, kSeeds, [&](std::size_t i) { return valid[i] && bound_[i]; },
+      [&](std::size_t i, std::size_t j) { return time_[i] > time_[j]; });
+  const RiskCutoff full{};  // every step
+  if (seeds > 0) {
+    stats_.resumed += static_cast<std::uint64_t>(seeds);
+    compute(b, ctx, valid, full, redo);
+  }
+  double best = -1.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (redo_[i]) time_[i] = contact_free_steps(b, static_cast<int>(i));
+    if (valid[i] && !bound_[i]) best = std::max(best, time_[i]);
+  }
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    redo_[i] = valid[i] && bound_[i] && time_[i] > best ? 1 : 0;
+    if (redo_[i]) {
+      any = true;
+      ++stats_.resumed;
+    }
+  }
+  if (any) compute(b, ctx, valid, full, redo);
 }
 
 void CollisionProbabilityCritic::settle_least_risky(const TrajectoryBatch& b, const CriticContext& ctx,
@@ -239,6 +293,10 @@ void CollisionProbabilityCritic::settle_least_risky(const TrajectoryBatch& b, co
   // one's is its own. What the safety rule reads of them decides what is worth
   // evaluating further.
   ++stats_.settled;
+  if (cfg_.latest_contact()) {
+    settle_latest_contact(b, ctx, valid);
+    return;
+  }
   const auto n = static_cast<std::size_t>(b.count);
   const std::span<const std::uint8_t> redo(redo_.data(), n);
   // redo_ = the cut candidates `pick` selects; false when there are none.
@@ -407,7 +465,20 @@ int CollisionProbabilityCritic::drop_risky(const TrajectoryBatch& b, const Criti
   // single-trajectory batch (the planner's in-place rotation check) has no choice
   // to make and is simply rejected.
   const bool fallback = above == candidates && b.count > 1;
-  if (fallback && cfg_.fallback_margin > 0.0) {
+  if (fallback && cfg_.latest_contact()) {
+    // The longest expected contact-free time over the exact candidates (those
+    // still cut provably have less); ties: the least risky.
+    double best_time = -1.0;
+    for (int i = 0; i < b.count; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      if (!valid[ui] || bound_[ui]) continue;
+      const double t = contact_free_steps(b, i);
+      if (t > best_time || (t == best_time && risk_[ui] < risk_[static_cast<std::size_t>(best)])) {
+        best_time = t;
+        best = i;
+      }
+    }
+  } else if (fallback && cfg_.fallback_margin > 0.0) {
     // Of the nearly least risky, the slowest (then the least risky).
     const double limit = risk_[static_cast<std::size_t>(best)] + cfg_.fallback_margin;
     int slow = best;

@@ -40,6 +40,10 @@ struct CollisionProbabilityConfig {
   /// minimises the risk; it may drive away, where stopping gets the robot hit by
   /// people who do not see it (a standing robot in the crowded hall, README).
   double fallback_margin = 0.0;
+  /// Safety rule's criterion: least_risk (the lowest risk under the policy) or
+  /// latest_contact (the longest expected contact-free time over the horizon,
+  /// Σ_k Π_{m≤k} (1 − P_m): a contact later leaves more cycles to replan).
+  std::string fallback_rule = "least_risk";
   /// Stop evaluating a candidate once its risk is certain to exceed reject_above
   /// (and, under the safety rule, to be out of the running). The decisions and the
   /// kept candidates' risks are those of the full evaluation; false evaluates every
@@ -65,6 +69,7 @@ struct CollisionProbabilityConfig {
   PeopleCollisionConfig people;       ///< prior, q, robot uncertainty, bound, unexplored-time bounds (intention set by the variant)
 
   bool step_policy() const { return policy == "step"; }
+  bool latest_contact() const { return fallback_rule == "latest_contact"; }
   void validate(Validator& v) const;
 };
 
@@ -84,6 +89,11 @@ class CollisionProbabilityCritic final : public Critic {
   /// with early_exit, of a rejected one only a lower bound above the limit it failed.
   std::span<const double> risk() const { return {risk_.data(), static_cast<std::size_t>(risk_count_)}; }
   const CollisionProbabilityConfig& config() const { return cfg_; }
+  /// Σ_k Π_{m≤k} (1 − P_m) over the horizon, plus the time beyond it as one more
+  /// step (the survival held after the goal step): trajectory i's expected
+  /// contact-free steps in the last batch reject() saw; for one still cut
+  /// (early_exit) an upper bound. The latest-contact rule's criterion.
+  double contact_free_steps(const TrajectoryBatch& batch, int i) const;
   const PeopleCollisionModel& people_model() const { return people_; }
   /// The people's velocity history (β marginalised with people.history_s > 0), else null.
   const VelocityHistory* velocity_history() const { return history_ ? &*history_ : nullptr; }
@@ -133,6 +143,9 @@ class CollisionProbabilityCritic final : public Critic {
   /// Safety rule with early_exit: evaluate further those cut candidates that could
   /// still be the least risky or within fallback_margin of it.
   void settle_least_risky(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid);
+  /// The same for fallback_rule latest_contact: those that could have the longest
+  /// contact-free time are evaluated in full.
+  void settle_latest_contact(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid);
 
   CollisionProbabilityConfig cfg_;
   double robot_radius_;
@@ -144,6 +157,7 @@ class CollisionProbabilityCritic final : public Critic {
   std::vector<std::uint8_t> bound_;  ///< per trajectory: risk_ is only a lower bound (cut)
   std::vector<std::uint8_t> redo_;   ///< settle_least_risky's selection, and the probes
   std::vector<double> each_;         ///< score_bound: per candidate, the risk past which it cannot win
+  std::vector<double> time_;         ///< settle_latest_contact: per candidate, contact_free_steps()
   int last_best_ = -1;               ///< score_bound: the candidate this critic's costs chose last cycle
   std::vector<int> arrive_;          ///< per trajectory: the step that reaches the goal (until_goal)
   bool arrivals_ = false;            ///< some candidate of the batch reaches the goal
