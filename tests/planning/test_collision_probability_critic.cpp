@@ -63,6 +63,20 @@ struct Fixture {
     return critic.reject(batch, ctx, batch.valid);
   }
   double risk(int i) const { return critic.risk()[static_cast<std::size_t>(i)]; }
+  /// The first candidate still valid (the safety rule's choice), −1 if none.
+  int kept() const {
+    for (int i = 0; i < batch.count; ++i) {
+      if (batch.valid[static_cast<std::size_t>(i)]) return i;
+    }
+    return -1;
+  }
+  /// Surrounded: someone close on every side, walking in.
+  void surround() {
+    add(1.9, 5.0, -0.5, 0.0);
+    add(1.0, 5.9, 0.0, -0.5);
+    add(1.0, 4.1, 0.0, 0.5);
+    add(0.1, 5.0, 0.5, 0.0);
+  }
   int valid_count() const { return static_cast<int>(std::count(batch.valid.begin(), batch.valid.end(), 1)); }
 
   OccupancyGrid map;
@@ -206,16 +220,11 @@ TEST(CollisionProbabilityCritic, SafetyRuleKeepsTheLeastRiskyWhenAllExceedTheBou
   c.reject_above = 0.05;
   c.fallback_margin = 0.0;
   Fixture f(c);
-  // Surrounded: someone close on every side, walking in.
-  f.add(1.9, 5.0, -0.5, 0.0);
-  f.add(1.0, 5.9, 0.0, -0.5);
-  f.add(1.0, 4.1, 0.0, 0.5);
-  f.add(0.1, 5.0, 0.5, 0.0);
+  f.surround();
   f.run();
   EXPECT_TRUE(f.critic.safety_fallback());
   ASSERT_EQ(f.valid_count(), 1);
-  int kept = 0;
-  while (!f.batch.valid[static_cast<std::size_t>(kept)]) ++kept;
+  const int kept = f.kept();
   for (int i = 0; i < 4; ++i) {
     EXPECT_GT(f.risk(i), 0.05);
     EXPECT_LE(f.risk(kept), f.risk(i));
@@ -271,16 +280,11 @@ TEST(CollisionProbabilityCritic, LatestContactRuleKeepsTheLongestContactFreeTime
   c.fallback_rule = "latest_contact";
   c.early_exit = false;
   Fixture f(c);
-  f.add(1.9, 5.0, -0.5, 0.0);
-  f.add(1.0, 5.9, 0.0, -0.5);
-  f.add(1.0, 4.1, 0.0, 0.5);
-  f.add(0.1, 5.0, 0.5, 0.0);
+  f.surround();
   f.run();
   ASSERT_TRUE(f.critic.safety_fallback());
   ASSERT_EQ(f.valid_count(), 1);
-  int kept = 0;
-  while (!f.batch.valid[static_cast<std::size_t>(kept)]) ++kept;
-  const double longest = f.critic.contact_free_steps(f.batch, kept);
+  const double longest = f.critic.contact_free_steps(f.batch, f.kept());
   for (int i = 0; i < 4; ++i) {
     const double t = f.critic.contact_free_steps(f.batch, i);
     EXPECT_GE(t, 0.0);
@@ -304,9 +308,9 @@ TEST(CollisionProbabilityCritic, LatestContactRuleKeepsTheLongestContactFreeTime
   least.run();
   ASSERT_TRUE(latest.critic.safety_fallback());
   ASSERT_TRUE(least.critic.safety_fallback());
-  int a = 0, b = 0;
-  while (!latest.batch.valid[static_cast<std::size_t>(a)]) ++a;
-  while (!least.batch.valid[static_cast<std::size_t>(b)]) ++b;
+  const int a = latest.kept(), b = least.kept();
+  ASSERT_GE(a, 0);
+  ASSERT_GE(b, 0);
   for (int i = 0; i < 4; ++i) {
     EXPECT_LE(latest.critic.contact_free_steps(latest.batch, i), latest.critic.contact_free_steps(latest.batch, a));
     EXPECT_GE(least.risk(i), least.risk(b));

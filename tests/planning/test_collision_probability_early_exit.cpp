@@ -179,6 +179,30 @@ TEST(CollisionProbabilityEarlyExit, SameDecisionsAndRisksAsTheFullEvaluation) {
   RecordProperty("resumed_within", static_cast<int>(resumed_within));
 }
 
+TrajectoryBatch arcs(const Scene& s, int n) {
+  TrajectoryBatch proto(kTrajectories, kSteps, kDt);
+  const double v0 = n % 2 == 1 ? 0.1 : 0.0;
+  for (int a = 0; a < kV; ++a) {
+    for (int w = 0; w < kW; ++w) proto.set_arc(a * kW + w, s.world.X_map_base, v0 + 0.2 * a, -1.2 + 0.3 * w);
+  }
+  std::fill(proto.valid.begin(), proto.valid.end(), std::uint8_t{1});
+  std::fill(proto.min_clearance.begin(), proto.min_clearance.end(), 0.0);
+  proto.valid[static_cast<std::size_t>(n % kTrajectories)] = 0;
+  return proto;
+}
+
+/// The first valid candidate of least base + weight · risk (the planner's rule).
+int chosen(const Outcome& o, std::span<const double> base, double weight) {
+  int best = -1;
+  for (int i = 0; i < kTrajectories; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    if (!o.valid[ui]) continue;
+    const auto ub = static_cast<std::size_t>(best);
+    if (best < 0 || base[ui] + weight * o.risk[ui] < base[ub] + weight * o.risk[ub]) best = i;
+  }
+  return best;
+}
+
 TEST(CollisionProbabilityEarlyExit, LatestContactRuleKeepsWhatTheFullEvaluationKeeps) {
   // fallback_rule latest_contact: under the safety rule the candidate of the
   // longest expected contact-free time. With the early exit only those whose
@@ -191,12 +215,7 @@ TEST(CollisionProbabilityEarlyExit, LatestContactRuleKeepsWhatTheFullEvaluationK
   for (int n = 0; n < 120; ++n) {
     Scene s = random_scene(rng, n);
     s.cfg.fallback_rule = "latest_contact";
-    TrajectoryBatch proto(kTrajectories, kSteps, kDt);
-    for (int a = 0; a < kV; ++a) {
-      for (int w = 0; w < kW; ++w) proto.set_arc(a * kW + w, s.world.X_map_base, 0.2 * a, -1.2 + 0.3 * w);
-    }
-    std::fill(proto.valid.begin(), proto.valid.end(), std::uint8_t{1});
-    std::fill(proto.min_clearance.begin(), proto.min_clearance.end(), 0.0);
+    const TrajectoryBatch proto = arcs(s, n);
     const Outcome full = evaluate(s, false, proto, nf);
     const Outcome early = evaluate(s, true, proto, nf);
     const std::string what = "scene " + std::to_string(n) + " policy " + s.cfg.policy;
@@ -229,30 +248,6 @@ TEST(CollisionProbabilityEarlyExit, LatestContactRuleKeepsWhatTheFullEvaluationK
   RecordProperty("fallbacks", static_cast<int>(fallbacks));
   RecordProperty("resumed", static_cast<int>(resumed));
   RecordProperty("differs", static_cast<int>(differs));
-}
-
-TrajectoryBatch arcs(const Scene& s, int n) {
-  TrajectoryBatch proto(kTrajectories, kSteps, kDt);
-  const double v0 = n % 2 == 1 ? 0.1 : 0.0;
-  for (int a = 0; a < kV; ++a) {
-    for (int w = 0; w < kW; ++w) proto.set_arc(a * kW + w, s.world.X_map_base, v0 + 0.2 * a, -1.2 + 0.3 * w);
-  }
-  std::fill(proto.valid.begin(), proto.valid.end(), std::uint8_t{1});
-  std::fill(proto.min_clearance.begin(), proto.min_clearance.end(), 0.0);
-  proto.valid[static_cast<std::size_t>(n % kTrajectories)] = 0;
-  return proto;
-}
-
-/// The first valid candidate of least base + weight · risk (the planner's rule).
-int chosen(const Outcome& o, std::span<const double> base, double weight) {
-  int best = -1;
-  for (int i = 0; i < kTrajectories; ++i) {
-    const auto ui = static_cast<std::size_t>(i);
-    if (!o.valid[ui]) continue;
-    const auto ub = static_cast<std::size_t>(best);
-    if (best < 0 || base[ui] + weight * o.risk[ui] < base[ub] + weight * o.risk[ub]) best = i;
-  }
-  return best;
 }
 
 TEST(CollisionProbabilityScoreBound, ChoosesWhatTheFullEvaluationChooses) {
