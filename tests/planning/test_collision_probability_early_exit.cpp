@@ -207,11 +207,12 @@ TEST(CollisionProbabilityEarlyExit, LatestContactRuleKeepsWhatTheFullEvaluationK
   // fallback_rule latest_contact: under the safety rule the candidate of the
   // longest expected contact-free time. With the early exit only those whose
   // bound (the sum over their evaluated steps) beats the best exact one are
-  // evaluated further; the choice and its risk must be the full evaluation's.
+  // evaluated further, in stages; the choice and its risk must be the full
+  // evaluation's.
   const OccupancyGrid map = test::empty_map(200, 200, 0.05);
   const NavigationFunction nf(map, NavigationFunctionConfig{});
   Rng rng(20261225);
-  std::uint64_t fallbacks = 0, settled = 0, resumed = 0, scored = 0, differs = 0;
+  std::uint64_t fallbacks = 0, settled = 0, scored = 0, spared = 0, differs = 0;
   for (int n = 0; n < 120; ++n) {
     Scene s = random_scene(rng, n);
     s.cfg.fallback_rule = "latest_contact";
@@ -230,8 +231,14 @@ TEST(CollisionProbabilityEarlyExit, LatestContactRuleKeepsWhatTheFullEvaluationK
     if (!full.fallback) continue;
     ++fallbacks;
     settled += early.stats.settled;
-    resumed += early.stats.resumed;
-    scored += kTrajectories;
+    for (int i = 0; i < kTrajectories; ++i) {
+      const auto ui = static_cast<std::size_t>(i);
+      if (!proto.valid[ui]) continue;
+      ++scored;
+      // Left cut: its risk stays a lower bound (never above the full one).
+      EXPECT_LE(early.risk[ui], full.risk[ui]) << what << " trajectory " << i;
+      if (early.risk[ui] < full.risk[ui]) ++spared;
+    }
     // The least-risky rule on the same scene keeps another candidate in some.
     Scene least = s;
     least.cfg.fallback_rule = "least_risk";
@@ -240,13 +247,12 @@ TEST(CollisionProbabilityEarlyExit, LatestContactRuleKeepsWhatTheFullEvaluationK
   }
   EXPECT_GT(fallbacks, 10u);
   EXPECT_GT(settled, 5u);
-  // The bound spares candidates the rest of their evaluation (here about a fifth:
-  // many scenes cut at bounds as low as 0.02, where it is loose; in the planner
-  // bench, at the default 0.5, about three fifths).
-  EXPECT_LT(resumed, scored - scored / 10);
+  // The bound spares candidates the rest of their evaluation (37 % here).
+  EXPECT_GT(spared, scored / 4);
   EXPECT_GT(differs, 2u);
   RecordProperty("fallbacks", static_cast<int>(fallbacks));
-  RecordProperty("resumed", static_cast<int>(resumed));
+  RecordProperty("spared", static_cast<int>(spared));
+  RecordProperty("scored", static_cast<int>(scored));
   RecordProperty("differs", static_cast<int>(differs));
 }
 

@@ -276,15 +276,27 @@ void CollisionProbabilityCritic::settle_latest_contact(const TrajectoryBatch& b,
     if (redo_[i]) time_[i] = contact_free_steps(b, static_cast<int>(i));
     if (valid[i] && !bound_[i]) best = std::max(best, time_[i]);
   }
-  bool any = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    redo_[i] = valid[i] && bound_[i] && time_[i] > best ? 1 : 0;
-    if (redo_[i]) {
-      any = true;
-      ++stats_.resumed;
+  // Then the others whose bound beats it, in stages: cut again past a higher
+  // risk, each one's bound tightens (its survival there is at most 1 − level)
+  // and most fall below the best; the last stage is in full.
+  constexpr double kLevels[] = {0.9, 0.99, 0.999};
+  for (std::size_t stage = 0; stage <= std::size(kLevels); ++stage) {
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      redo_[i] = valid[i] && bound_[i] && time_[i] > best ? 1 : 0;
+      if (redo_[i]) {
+        any = true;
+        ++stats_.resumed;
+      }
+    }
+    if (!any) return;
+    compute(b, ctx, valid, stage < std::size(kLevels) ? cutoff_at(kLevels[stage]) : full, redo);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!redo_[i]) continue;
+      time_[i] = contact_free_steps(b, static_cast<int>(i));
+      if (!bound_[i]) best = std::max(best, time_[i]);
     }
   }
-  if (any) compute(b, ctx, valid, full, redo);
 }
 
 void CollisionProbabilityCritic::settle_least_risky(const TrajectoryBatch& b, const CriticContext& ctx,

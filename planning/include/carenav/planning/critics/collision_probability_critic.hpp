@@ -143,8 +143,8 @@ class CollisionProbabilityCritic final : public Critic {
   /// Safety rule with early_exit: evaluate further those cut candidates that could
   /// still be the least risky or within fallback_margin of it.
   void settle_least_risky(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid);
-  /// The same for fallback_rule latest_contact: those that could have the longest
-  /// contact-free time are evaluated in full.
+  /// The same for fallback_rule latest_contact: those that could still have the
+  /// longest contact-free time are evaluated further, in stages, until none can.
   void settle_latest_contact(const TrajectoryBatch& batch, const CriticContext& ctx, std::span<const std::uint8_t> valid);
 
   CollisionProbabilityConfig cfg_;
