@@ -150,12 +150,12 @@ void BM_PlannerCyclePeople(benchmark::State& state) {
     cfg.collision_probability.people.history_s = 0.0;
     cfg.collision_probability.people.q = cfg.collision_probability.people.q_standing = 0.12;
   }
-  if (state.range(0) == 9) cfg.collision_probability.people.history_s = 0.0;
-  if (state.range(0) == 10) cfg.collision_probability.fallback_rule = "latest_contact";
   if (state.range(0) == 8) {
     cfg.collision_probability.people.history_s = 0.0;
     cfg.collision_probability.people.q = cfg.collision_probability.people.q_standing = 0.12;
   }
+  if (state.range(0) == 9) cfg.collision_probability.people.history_s = 0.0;
+  if (state.range(0) == 10) cfg.collision_probability.fallback_rule = "latest_contact";
   Planner planner(map, cfg);
   if (!planner.set_goal({37.0, 10.0})) state.SkipWithError("goal refused");
   const Eigen::Vector2d base(10.0, 10.0);
