@@ -80,7 +80,7 @@ Sequence make_sequence(std::size_t beams, double fov, int people) {
   return s;
 }
 
-void run(benchmark::State& state, TrackerMode mode, bool with_map) {
+void run(benchmark::State& state, TrackerMode mode, bool with_map, bool standing = false) {
   const auto beams = static_cast<std::size_t>(state.range(0));
   const int people = static_cast<int>(state.range(1));
   // 1081 beams: 270° (Hokuyo UTM-30LX); 768 beams: 240° (the recording's URG).
@@ -89,6 +89,10 @@ void run(benchmark::State& state, TrackerMode mode, bool with_map) {
   PeopleTrackerConfig cfg;
   cfg.mode = mode;
   cfg.beams = static_cast<int>(beams);
+  if (standing) {  // the controller's configuration (config/sim.yaml): two motion modes per person
+    cfg.phd.stop_rate = 0.2;
+    cfg.phd.start_rate = 0.5;
+  }
   PeopleTracker tracker(cfg);
   if (with_map) tracker.set_map(seq.map);
   TimeNs t = 0;
@@ -228,6 +232,7 @@ void run_recording(benchmark::State& state, TrackerMode mode) {
 }
 
 void BM_PhdLegsClustersMap(benchmark::State& s) { run(s, TrackerMode::kPhdLegsClusters, true); }
+void BM_PhdLegsClustersMapStanding(benchmark::State& s) { run(s, TrackerMode::kPhdLegsClusters, true, true); }
 void BM_PhdLegsClustersOnlineGrid(benchmark::State& s) { run(s, TrackerMode::kPhdLegsClusters, false); }
 void BM_PhdLegs(benchmark::State& s) { run(s, TrackerMode::kPhdLegs, false); }
 void BM_NnKalman(benchmark::State& s) { run(s, TrackerMode::kNnKalman, false); }
@@ -243,6 +248,7 @@ void sweep(benchmark::internal::Benchmark* b) {
       ->Unit(benchmark::kMicrosecond);
 }
 BENCHMARK(BM_PhdLegsClustersMap)->Apply(sweep)->Args({768, 30});
+BENCHMARK(BM_PhdLegsClustersMapStanding)->Apply(sweep)->Args({768, 30});
 BENCHMARK(BM_PhdLegsClustersOnlineGrid)->Apply(sweep)->Args({768, 30});
 BENCHMARK(BM_PhdLegs)->Apply(sweep);
 BENCHMARK(BM_NnKalman)->Apply(sweep);

@@ -133,6 +133,10 @@ void read_people_tracker_config(const YAML::Node& node, const std::string& key_p
     p.get("max_births", c.max_births);
     p.get("max_pairs_per_component", c.max_pairs_per_component);
     p.get("velocity_decay_time", c.velocity_decay_time);
+    p.get("stop_rate", c.stop_rate);
+    p.get("start_rate", c.start_rate);
+    p.get("standing_process_noise", c.standing_process_noise);
+    p.get("standing_decay_time", c.standing_decay_time);
     p.finish();
   }
   {

@@ -204,7 +204,8 @@ TEST_F(ConfigErrors, PeopleTrackerKeysLoad) {
           "          birth_velocity_sigma: 0.9, birth_gate: 9.0, update_gate: 13.0, gate_distance: 1.8,\n"
           "          prune_threshold: 2.0e-4, merge_threshold: 3.5, extract_threshold: 0.55, keep_threshold: 0.1,\n"
           "          min_variance: 2.0e-6, max_components: 200, max_measurements: 150, max_births: 50,\n"
-          "          max_pairs_per_component: 5}\n"
+          "          max_pairs_per_component: 5, stop_rate: 0.3, start_rate: 0.7, standing_process_noise: 0.02,\n"
+          "          standing_decay_time: 0.4}\n"
           "    nn: {process_noise: 0.8, gate: 8.0, birth_velocity_sigma: 1.1, min_hits: 2, max_misses: 4,\n"
           "         max_tracks: 100, max_detections: 90, min_variance: 3.0e-6}\n");
   const rt::ControllerConfig c = rt::load_controller_config(file);
@@ -282,6 +283,10 @@ TEST_F(ConfigErrors, PeopleTrackerKeysLoad) {
   EXPECT_EQ(p.max_measurements, 150);
   EXPECT_EQ(p.max_births, 50);
   EXPECT_EQ(p.max_pairs_per_component, 5);
+  EXPECT_DOUBLE_EQ(p.stop_rate, 0.3);
+  EXPECT_DOUBLE_EQ(p.start_rate, 0.7);
+  EXPECT_DOUBLE_EQ(p.standing_process_noise, 0.02);
+  EXPECT_DOUBLE_EQ(p.standing_decay_time, 0.4);
   const auto& n = t.nn;
   EXPECT_DOUBLE_EQ(n.process_noise, 0.8);
   EXPECT_DOUBLE_EQ(n.gate, 8.0);
@@ -323,6 +328,11 @@ TEST_F(ConfigErrors, PeopleTrackerKeyErrors) {
   expect_contains(m, "estimation.people_tracker.phd.p_detect = 1.5: must be in [0, 1]");
   expect_contains(m, "estimation.people_tracker.phd.keep_threshold = 0.9");
   expect_contains(m, "estimation.people_tracker.nn.max_tracks = 0: must be in [1, 4096]");
+  // The standing mode's rates: checked only when it is on.
+  expect_contains(error_of(est + "    phd: {stop_rate: 0.2, start_rate: 0}\n"),
+                  "estimation.people_tracker.phd.start_rate = 0: must be > 0 with the standing mode (stop_rate > 0)");
+  expect_contains(error_of(est + "    phd: {stop_rate: -1}\n"),
+                  "estimation.people_tracker.phd.stop_rate = -1: must be >= 0 (0: walking only)");
   // Checked in oracle perception too, where the tracker does not run.
   expect_contains(error_of(est + "    phd: {p_detect: 2}\nperception: {mode: oracle}\n"),
                   "estimation.people_tracker.phd.p_detect = 2: must be in [0, 1]");

@@ -41,6 +41,15 @@ void PhdConfig::validate(Validator& v) const {
           "keep_threshold", keep_threshold, "must be in (0, extract_threshold]");
   v.check(std::isfinite(velocity_decay_time) && velocity_decay_time >= 0.0, "velocity_decay_time",
           velocity_decay_time, "must be >= 0 (0: no decay)");
+  v.check(std::isfinite(stop_rate) && stop_rate >= 0.0, "stop_rate", stop_rate, "must be >= 0 (0: walking only)");
+  if (stop_rate > 0.0) {
+    v.check(std::isfinite(start_rate) && start_rate > 0.0, "start_rate", start_rate,
+            "must be > 0 with the standing mode (stop_rate > 0)");
+    v.check(std::isfinite(standing_process_noise) && standing_process_noise > 0.0, "standing_process_noise",
+            standing_process_noise, "must be > 0");
+    v.check(std::isfinite(standing_decay_time) && standing_decay_time > 0.0, "standing_decay_time",
+            standing_decay_time, "must be > 0");
+  }
   v.check(std::isfinite(min_variance) && min_variance > 0.0, "min_variance", min_variance, "must be > 0");
   v.check(max_components >= 1 && max_components <= 16384, "max_components", max_components, "must be in [1, 16384]");
   v.check(max_measurements >= 1 && max_measurements <= 16384, "max_measurements", max_measurements,
@@ -51,10 +60,11 @@ void PhdConfig::validate(Validator& v) const {
 }
 
 GmPhdFilter::GmPhdFilter(const PhdConfig& config) : config_(validated(config)) {
+  modes_ = config_.stop_rate > 0.0 ? 2 : 1;
   const auto J = static_cast<std::size_t>(config_.max_components);
   const auto B = static_cast<std::size_t>(config_.max_births);
-  const auto work = J * (1 + static_cast<std::size_t>(config_.max_pairs_per_component)) + B;
-  comps_.resize(J);
+  const auto work = J * modes_ * (1 + static_cast<std::size_t>(config_.max_pairs_per_component)) + B;
+  comps_.resize(J * modes_);
   work_.resize(work);
   work_meas_.resize(work);
   meas_sum_.resize(static_cast<std::size_t>(config_.max_measurements));
@@ -75,12 +85,13 @@ void GmPhdFilter::reset() {
   stats_ = {};
 }
 
-bool GmPhdFilter::add_component(double w, const Vector4& m, const Matrix4& P, std::uint32_t label) {
+bool GmPhdFilter::add_component(double w, const Vector4& m, const Matrix4& P, std::uint32_t label,
+                                std::uint8_t mode) {
   if (!std::isfinite(w) || w <= 0.0 || !m.allFinite()) {
     ++stats_.non_finite_dropped;
     return false;
   }
-  if (count_ >= comps_.size()) {
+  if (count_ >= static_cast<std::size_t>(config_.max_components)) {
     ++stats_.capped;
     return false;
   }
@@ -88,6 +99,7 @@ bool GmPhdFilter::add_component(double w, const Vector4& m, const Matrix4& P, st
   c.w = w;
   c.m = m;
   c.P = P;
+  c.mode = mode < modes_ ? mode : 0;
   c.label = label != 0 ? label : next_label_++;
   if (label >= next_label_) next_label_ = label + 1;
   sanitise(c);
@@ -108,11 +120,44 @@ void GmPhdFilter::predict(double dt) {
     return;
   }
   const Matrix4 Q = cv_process_noise(dt, config_.process_noise);
-  for (std::size_t i = 0; i < count_; ++i) {
-    PhdComponent& c = comps_[i];
-    c.w *= ps;
-    cv_predict(c.m, c.P, dt, Q);
+  if (modes_ == 1) {
+    for (std::size_t i = 0; i < count_; ++i) {
+      PhdComponent& c = comps_[i];
+      c.w *= ps;
+      cv_predict(c.m, c.P, dt, Q);
+    }
+    return;
   }
+  // Jump-Markov prediction: each component stays in its mode (comps_[i]) and
+  // switches (comps_[n + i]), each then moves under its new mode's dynamics.
+  const Matrix4 Qs = cv_process_noise(dt, config_.standing_process_noise);
+  const double a = std::exp(-dt / config_.standing_decay_time);
+  Matrix4 Fs = Matrix4::Identity();  // v' = a v, p' = p + τ(1 − a) v: the integral of the decaying velocity
+  Fs(0, 2) = Fs(1, 3) = config_.standing_decay_time * (1.0 - a);
+  Fs(2, 2) = Fs(3, 3) = a;
+  const double p_stop = -std::expm1(-config_.stop_rate * dt);
+  const double p_start = -std::expm1(-config_.start_rate * dt);
+  auto move = [&](PhdComponent& c) {
+    if (c.mode == 0) {
+      cv_predict(c.m, c.P, dt, Q);
+    } else {
+      c.m = Fs * c.m;
+      c.P = Fs * c.P * Fs.transpose() + Qs;
+    }
+  };
+  const std::size_t n = count_;
+  for (std::size_t i = 0; i < n; ++i) {
+    PhdComponent& stay = comps_[i];
+    PhdComponent& change = comps_[n + i];
+    const double p_switch = stay.mode == 0 ? p_stop : p_start;
+    change = stay;
+    change.mode = static_cast<std::uint8_t>(1 - stay.mode);
+    change.w *= ps * p_switch;
+    stay.w *= ps * (1.0 - p_switch);
+    move(stay);
+    move(change);
+  }
+  count_ = 2 * n;
 }
 
 void GmPhdFilter::update(std::span<const Measurement> measurements, std::span<const Measurement> birth_candidates,
@@ -148,6 +193,7 @@ void GmPhdFilter::update(std::span<const Measurement> measurements, std::span<co
     b.m << d.z.x(), d.z.y(), 0.0, 0.0;
     b.P = birth_P_template_;
     b.P.topLeftCorner<2, 2>() = d.R;
+    b.mode = 0;  // walking, with the birth velocity's spread; the next prediction adds the standing copy
     b.label = next_label_++;
     if (next_label_ == 0) next_label_ = 1;
     ++stats_.births;
@@ -214,6 +260,7 @@ void GmPhdFilter::update(std::span<const Measurement> measurements, std::span<co
       u.P = IKH * c.P * IKH.transpose() + K * z.R * K.transpose();  // Joseph form: stays PD
       u.w = pd * c.w * norm / std::sqrt(det) * std::exp(-0.5 * d2);
       u.label = c.label;
+      u.mode = c.mode;
       work_meas_[k] = static_cast<int>(j);
       meas_sum_[j] += u.w;
       ++k;
@@ -260,7 +307,7 @@ void GmPhdFilter::prune_merge_cap(std::size_t n) {
     const std::uint32_t i = order_[a];
     if (used_[i]) continue;
     used_[i] = 1;
-    if (out >= comps_.size()) {
+    if (out >= static_cast<std::size_t>(config_.max_components)) {
       ++stats_.capped;
       capped = true;
       continue;
@@ -275,6 +322,7 @@ void GmPhdFilter::prune_merge_cap(std::size_t n) {
     for (std::size_t b = a + 1; b < m; ++b) {
       const std::uint32_t j = order_[b];
       if (used_[j]) continue;
+      if (work_[j].mode != ref.mode) continue;  // the modes stay apart: each is one hypothesis of the motion
       const Vector4 d = work_[j].m - ref.m;
       if (d.head<2>().squaredNorm() > gd2) continue;
       if (d.dot(Pinv * d) > config_.merge_threshold) continue;
@@ -285,6 +333,7 @@ void GmPhdFilter::prune_merge_cap(std::size_t n) {
     }
     PhdComponent& o = comps_[out++];
     o.label = ref.label;
+    o.mode = ref.mode;
     o.w = W;
     if (members == 0) {
       o.m = ref.m;
@@ -335,10 +384,28 @@ std::span<const PersonTrack> GmPhdFilter::extract() {
         track_count_ < tracks_.size()) {
       PersonTrack& t = tracks_[track_count_++];
       t.label = head.label;
-      t.p = head.m.head<2>();
-      t.v = head.m.tail<2>();
-      t.cov = head.P;
       t.weight = std::min(1.0, mass);
+      const PhdComponent* other = nullptr;  // the heaviest of the other mode, if any
+      for (std::size_t q = g + 1; q < e && modes_ == 2; ++q) {
+        if (comps_[order_[q]].mode != head.mode) {
+          other = &comps_[order_[q]];
+          break;
+        }
+      }
+      if (other == nullptr || !other->m.allFinite() || !other->P.allFinite()) {
+        t.p = head.m.head<2>();
+        t.v = head.m.tail<2>();
+        t.cov = head.P;
+        t.p_standing = head.mode == 1 ? 1.0 : 0.0;
+      } else {  // moment-matched: the mean and spread of the two motion hypotheses
+        const double W = head.w + other->w;
+        const Vector4 m = (head.w * head.m + other->w * other->m) / W;
+        const Vector4 dh = head.m - m, d_o = other->m - m;
+        t.p = m.head<2>();
+        t.v = m.tail<2>();
+        t.cov = (head.w * (head.P + dh * dh.transpose()) + other->w * (other->P + d_o * d_o.transpose())) / W;
+        t.p_standing = (head.mode == 1 ? head.w : other->w) / W;
+      }
     }
     g = e;
   }

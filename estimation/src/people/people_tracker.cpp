@@ -106,7 +106,7 @@ PeopleTracker::PeopleTracker(const PeopleTrackerConfig& config)
       births_(static_cast<std::size_t>(config.legs.max_detections + config.clusters.max_clusters)),
       birth_weights_(births_.size()),
       no_hit_(static_cast<std::size_t>(config.beams), 0),
-      p_detect_(static_cast<std::size_t>(config.phd.max_components)),
+      p_detect_(GmPhdFilter::predicted_capacity(config.phd)),
       tracks_(static_cast<std::size_t>(std::max(config.phd.max_components, config.nn.max_tracks))),
       candidates_(tracks_.size()),
       candidates_next_(tracks_.size()) {}

@@ -3,6 +3,7 @@
 #include <random>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include "carenav/estimation/people/gm_phd_filter.hpp"
@@ -254,6 +255,154 @@ TEST(GmPhdFilter, ConfigValidation) {
   Validator bad;
   c.validate(bad);
   EXPECT_EQ(bad.issues().size(), 3u);
+  EXPECT_THROW(GmPhdFilter{c}, ConfigError);
+}
+
+// --- Standing mode (jump-Markov, stop_rate > 0) ----------------------------
+
+PhdConfig standing_config() {
+  PhdConfig c;
+  c.stop_rate = 0.2;
+  c.start_rate = 0.5;
+  return c;
+}
+
+double velocity_sigma(const PersonTrack& t) {
+  return std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(t.cov.bottomRightCorner<2, 2>()).eigenvalues().maxCoeff());
+}
+
+// One prediction gives each component a copy in the other mode, with the
+// switching probability over dt; the standing copy's velocity decays.
+TEST(GmPhdStanding, PredictionSplitsEveryComponentIntoBothModes) {
+  const PhdConfig c = standing_config();
+  GmPhdFilter f(c);
+  Vector4 m;
+  m << 1.0, 2.0, 0.8, 0.0;
+  ASSERT_TRUE(f.add_component(0.9, m, Matrix4::Identity() * 0.01, 3));
+  f.predict(0.1);
+  ASSERT_EQ(f.components().size(), 2u);
+  const PhdComponent& walk = f.components()[0];
+  const PhdComponent& stand = f.components()[1];
+  const double p_stop = 1.0 - std::exp(-0.2 * 0.1);
+  EXPECT_EQ(walk.mode, 0u);
+  EXPECT_EQ(stand.mode, 1u);
+  EXPECT_EQ(stand.label, 3u);
+  EXPECT_NEAR(walk.w, 0.9 * c.p_survival * (1.0 - p_stop), 1e-12);
+  EXPECT_NEAR(stand.w, 0.9 * c.p_survival * p_stop, 1e-12);
+  EXPECT_NEAR(walk.m.x(), 1.08, 1e-12);
+  const double a = std::exp(-0.1 / c.standing_decay_time);
+  EXPECT_NEAR(stand.m(2), 0.8 * a, 1e-12);
+  EXPECT_NEAR(stand.m.x(), 1.0 + 0.8 * c.standing_decay_time * (1.0 - a), 1e-12);
+  EXPECT_LT(stand.P(2, 2), walk.P(2, 2));
+  // Without the standing mode nothing splits.
+  GmPhdFilter one({});
+  ASSERT_TRUE(one.add_component(0.9, m, Matrix4::Identity() * 0.01));
+  one.predict(0.1);
+  EXPECT_EQ(one.components().size(), 1u);
+  EXPECT_EQ(GmPhdFilter::predicted_capacity(c), 2u * static_cast<std::size_t>(c.max_components));
+}
+
+// The reason for the mode: a person standing still gets a velocity uncertainty
+// a fraction of the walking-only filter's, and the track says it is standing.
+TEST(GmPhdStanding, AStandingPersonsVelocityIsCertain) {
+  const Eigen::Vector2d at(2.0, 1.0);
+  double sigma_walking_only = 0.0;
+  for (const bool standing : {false, true}) {
+    Sim sim(standing ? standing_config() : PhdConfig{});
+    std::span<const PersonTrack> tr;
+    for (int k = 0; k < 90; ++k) tr = sim.step({at});
+    ASSERT_EQ(tr.size(), 1u) << standing;
+    const double sigma = velocity_sigma(tr[0]);
+    EXPECT_LT((tr[0].p - at).norm(), 0.1) << standing;
+    if (!standing) {
+      sigma_walking_only = sigma;
+      EXPECT_EQ(tr[0].p_standing, 0.0);
+      EXPECT_GT(sigma, 0.2);
+    } else {
+      EXPECT_GT(tr[0].p_standing, 0.8);
+      EXPECT_LT(sigma, 0.5 * sigma_walking_only);
+      EXPECT_LT(tr[0].v.norm(), 0.1);  // the walking-only filter's is noise of about 0.25 m/s here
+    }
+  }
+}
+
+// A walking person stays walking: the velocity is as good as the walking-only
+// filter's and the standing share stays small.
+TEST(GmPhdStanding, AWalkingPersonStaysWalking) {
+  const Walker w{{0.0, 0.0}, {1.2, 0.3}};
+  Sim sim(standing_config());
+  std::span<const PersonTrack> tr;
+  for (int k = 0; k < 60; ++k) tr = sim.step({w.at(k * kDt)});
+  ASSERT_EQ(tr.size(), 1u);
+  EXPECT_LT((tr[0].p - w.at(59 * kDt)).norm(), 0.1);
+  EXPECT_LT((tr[0].v - w.v).norm(), 0.3);
+  EXPECT_LT(tr[0].p_standing, 0.1);
+}
+
+// Standing, then setting off: the same track follows, and within a second it
+// is walking again at the person's velocity.
+TEST(GmPhdStanding, APersonSettingOffIsFollowed) {
+  Sim sim(standing_config());
+  const Eigen::Vector2d p0(1.0, -1.0), v(1.0, 0.0);
+  std::span<const PersonTrack> tr;
+  for (int k = 0; k < 60; ++k) tr = sim.step({p0});
+  ASSERT_EQ(tr.size(), 1u);
+  const std::uint32_t label = tr[0].label;
+  EXPECT_GT(tr[0].p_standing, 0.8);
+  for (int k = 1; k <= 30; ++k) {
+    const Eigen::Vector2d p = p0 + v * (k * kDt);
+    tr = sim.step({p});
+    ASSERT_EQ(tr.size(), 1u) << k;
+    EXPECT_EQ(tr[0].label, label) << k;
+    EXPECT_LT((tr[0].p - p).norm(), 0.3) << k;
+    if (k >= 15) {
+      EXPECT_LT(tr[0].p_standing, 0.5) << k;
+      EXPECT_LT((tr[0].v - v).norm(), 0.4) << k;
+    }
+  }
+}
+
+// The cap holds over both modes, and the copies do not overflow the storage.
+TEST(GmPhdStanding, CapCountsBothModes) {
+  PhdConfig c = standing_config();
+  c.max_components = 8;
+  Sim sim(c);
+  std::vector<Eigen::Vector2d> truth;
+  for (int i = 0; i < 20; ++i) truth.push_back({1.0 * i, 0.0});
+  for (int k = 0; k < 20; ++k) {
+    sim.step(truth);
+    EXPECT_LE(sim.f.components().size(), 8u);
+  }
+  EXPECT_TRUE(sim.f.stats().cap_active);
+  sim.f.predict(kDt);
+  EXPECT_LE(sim.f.components().size(), 16u);
+  EXPECT_FALSE(sim.f.extract().empty());
+}
+
+TEST(GmPhdStanding, ConfigValidationNamesTheKey) {
+  auto issues = [](const PhdConfig& c) {
+    Validator v;
+    c.validate(v);
+    return v.issues();
+  };
+  PhdConfig c;
+  c.start_rate = 0.0;  // unused without the standing mode
+  EXPECT_TRUE(issues(c).empty());
+  c.stop_rate = -0.1;
+  ASSERT_EQ(issues(c).size(), 1u);
+  EXPECT_EQ(issues(c)[0].key, "stop_rate");
+  c.stop_rate = 0.2;
+  c.standing_decay_time = 0.0;
+  const auto two = issues(c);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[0].key, "start_rate");
+  EXPECT_EQ(two[0].rule, "must be > 0 with the standing mode (stop_rate > 0)");
+  EXPECT_EQ(two[1].key, "standing_decay_time");
+  c.start_rate = 0.5;
+  c.standing_decay_time = 0.3;
+  c.standing_process_noise = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_EQ(issues(c).size(), 1u);
+  EXPECT_EQ(issues(c)[0].key, "standing_process_noise");
   EXPECT_THROW(GmPhdFilter{c}, ConfigError);
 }
 

@@ -358,6 +358,7 @@ void expect_no_allocation(TrackerMode mode, bool with_map, bool legs_off_static_
     c.grid_track_radius = 0.4;
     c.grid_skip_legs = true;
     c.phd.velocity_decay_time = 1.0;
+    c.phd.stop_rate = 0.2;  // the standing mode doubles the predicted components
     c.free_cluster_fraction = 0.5;
     c.free_cluster_clutter_scale = 0.1;
     c.confirm_leg_distance = 0.3;

@@ -20,6 +20,18 @@
 // copy's velocity (and its covariance rows) is scaled by exp(-dt/τ): a person
 // no longer seen is expected to slow down or stop (DESIGN §4.3's intentions)
 // rather than keep walking through walls at the last velocity.
+// Standing people (stop_rate > 0): a jump-Markov GM-PHD (Pasha, Vo, Tuan & Ma
+// 2009) with two motion modes, walking (constant velocity, process_noise) and
+// standing (the velocity decays to zero over standing_decay_time under the much
+// smaller standing_process_noise). Each prediction gives every component a copy
+// in the other mode, weighted by the switching probability over dt (stop_rate,
+// start_rate, per second); the update weighs the modes by how well they explain
+// the measurements, and only components of the same mode merge. A walking-only
+// filter gives a person standing still a velocity uncertainty set by the
+// walking process noise (about 0.4 m/s here), which a planner reads as someone
+// who may set off at any moment; the standing mode lets the evidence say
+// otherwise. A track is the moment-matched pair of its label's heaviest
+// component of each mode, and says how much of that pair is standing.
 // Labels: a component's label is copied to its updated copies and survives
 // merging when it is the heaviest, so a person keeps an identity. Extraction
 // gives one track per label whose mass exceeds extract_threshold, and keeps it
@@ -53,6 +65,10 @@ struct PhdConfig {
   double extract_threshold = 0.5;    ///< a label with more mass than this becomes a track
   double keep_threshold = 0.08;      ///< a track stays one while its label's mass exceeds this (one missed scan)
   double velocity_decay_time = 0.0; ///< s, τ: a missed-detection copy's velocity decays by exp(-dt/τ) (0: never)
+  double stop_rate = 0.0;            ///< 1/s, walking → standing (0: one mode, walking only)
+  double start_rate = 0.5;           ///< 1/s, standing → walking (used when stop_rate > 0)
+  double standing_process_noise = 0.01;  ///< m²/s³, q of the standing mode
+  double standing_decay_time = 0.3;  ///< s, the standing mode's velocity decays by exp(-dt/τ)
   double min_variance = 1e-6;        ///< m², (m/s)²: covariance eigenvalue floor
   int max_components = 256;          ///< after the cap
   int max_measurements = 256;        ///< per update; more are dropped and counted
@@ -67,6 +83,7 @@ struct PhdComponent {
   Vector4 m = Vector4::Zero();
   Matrix4 P = Matrix4::Identity();
   std::uint32_t label = 0;
+  std::uint8_t mode = 0;  ///< 0 walking, 1 standing (stop_rate > 0 only)
 };
 
 struct PhdStats {
@@ -89,7 +106,8 @@ class GmPhdFilter {
   /// Validates (throws ConfigError) and allocates everything. Not real-time safe.
   explicit GmPhdFilter(const PhdConfig& config);
 
-  /// Constant-velocity prediction over dt seconds (dt <= 0: survival only). Real-time safe.
+  /// Prediction over dt seconds (dt <= 0: survival only): constant velocity, or
+  /// with stop_rate > 0 both modes for every component. Real-time safe.
   void predict(double dt);
   /// Update with `measurements`, births from `birth_candidates`; p_detect holds one
   /// probability per current (predicted) component, or is empty for the default;
@@ -103,9 +121,14 @@ class GmPhdFilter {
   /// Adds a component (initialisation, tests). Non-finite weights or means are
   /// refused; a non-PD covariance is repaired (both counted). Returns whether added.
   /// Real-time safe.
-  bool add_component(double w, const Vector4& m, const Matrix4& P, std::uint32_t label = 0);
+  bool add_component(double w, const Vector4& m, const Matrix4& P, std::uint32_t label = 0, std::uint8_t mode = 0);
   void reset();
 
+  /// Most components a prediction can leave (max_components × the number of modes):
+  /// the size of a per-component buffer such as update()'s p_detect.
+  static std::size_t predicted_capacity(const PhdConfig& c) {
+    return static_cast<std::size_t>(c.max_components) * (c.stop_rate > 0.0 ? 2 : 1);
+  }
   std::span<const PhdComponent> components() const { return {comps_.data(), count_}; }
   std::span<const PersonTrack> tracks() const { return {tracks_.data(), track_count_}; }
   const PhdStats& stats() const { return stats_; }
@@ -117,7 +140,8 @@ class GmPhdFilter {
 
   PhdConfig config_;
   Matrix4 birth_P_template_ = Matrix4::Identity();
-  std::vector<PhdComponent> comps_;    ///< current mixture (capacity max_components + max_births)
+  std::size_t modes_ = 1;              ///< 2 with the standing mode
+  std::vector<PhdComponent> comps_;    ///< current mixture (max_components; × modes_ after a prediction)
   std::size_t count_ = 0;
   std::vector<PhdComponent> work_;     ///< updated mixture before pruning
   std::vector<int> work_meas_;         ///< measurement index of each updated component (-1: missed)

@@ -49,6 +49,7 @@ struct PersonTrack {
   Eigen::Vector2d v = Eigen::Vector2d::Zero();  ///< m/s
   Eigen::Matrix4d cov = Eigen::Matrix4d::Identity();  ///< [x, y, vx, vy]
   double weight = 0.0;  ///< existence weight in [0, 1] (PHD mass of the label, capped at 1)
+  double p_standing = 0.0;  ///< share of the standing motion mode (GM-PHD with stop_rate > 0; else 0)
 };
 
 /// Why some beams of a scan were not used.
