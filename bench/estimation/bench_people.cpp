@@ -100,7 +100,7 @@ void run(benchmark::State& state, TrackerMode mode, bool with_map, bool standing
   for (int warm = 0; warm < kScans; ++warm) tracker.update(seq.scans[static_cast<std::size_t>(warm)], {}, t += kPeriod);
   std::vector<double> us;
   us.reserve(1 << 20);
-  double tracks = 0.0, legs = 0.0, clusters = 0.0, cap_hits = 0.0;
+  double tracks = 0.0, legs = 0.0, clusters = 0.0, cap_hits = 0.0, components = 0.0;
   for (auto _ : state) {
     // Thread CPU time: the machine is shared, and wall time would measure the others' load.
     const double t0 = thread_cpu_us();
@@ -111,6 +111,7 @@ void run(benchmark::State& state, TrackerMode mode, bool with_map, bool standing
     legs += static_cast<double>(tracker.detections().size());
     clusters += static_cast<double>(tracker.clusters().size());
     cap_hits += tracker.phd_stats().cap_active ? 1.0 : 0.0;
+    components += static_cast<double>(tracker.components().size());
     if (us.size() < us.capacity()) us.push_back(t1 - t0);
     k = (k + 1) % kScans;
   }
@@ -122,6 +123,7 @@ void run(benchmark::State& state, TrackerMode mode, bool with_map, bool standing
     state.counters["legs"] = legs / static_cast<double>(us.size());
     state.counters["clusters"] = clusters / static_cast<double>(us.size());
     state.counters["cap_hit"] = cap_hits / static_cast<double>(us.size());
+    state.counters["components"] = components / static_cast<double>(us.size());
   }
   state.counters["people"] = static_cast<double>(people);
 }

@@ -71,6 +71,8 @@ GmPhdFilter::GmPhdFilter(const PhdConfig& config) : config_(validated(config)) {
   births_.resize(B);
   order_.resize(work);
   used_.resize(work);
+  by_x_.resize(work);
+  members_.resize(work);
   tracks_.resize(J);
   prev_labels_.resize(J);
   const double sv = config_.birth_velocity_sigma * config_.birth_velocity_sigma;
@@ -300,6 +302,11 @@ void GmPhdFilter::prune_merge_cap(std::size_t n) {
     return a < b;
   });
   const double gd2 = config_.gate_distance * config_.gate_distance;
+  // Candidates by x: a reference looks only at those whose x can pass its gates
+  // (below), and takes its members in weight order, as a scan over all would.
+  for (std::size_t r = 0; r < m; ++r) by_x_[r] = {work_[order_[r]].m.x(), static_cast<std::uint32_t>(r)};
+  std::sort(by_x_.begin(), by_x_.begin() + static_cast<std::ptrdiff_t>(m));
+  const auto by_x_end = by_x_.begin() + static_cast<std::ptrdiff_t>(m);
   std::size_t out = 0;
   bool capped = false;
   double total = 0.0;
@@ -315,21 +322,31 @@ void GmPhdFilter::prune_merge_cap(std::size_t n) {
     PhdComponent ref = work_[i];
     if (!repair_covariance(ref.P, config_.min_variance, birth_P_template_)) ++stats_.covariance_repairs;
     const Matrix4 Pinv = ref.P.llt().solve(Matrix4::Identity());
-    // First pass: members and the merged mean; their indices reuse the tail of order_.
-    double W = ref.w;
-    Vector4 wm = ref.w * ref.m;
+    // Members (their ranks, lighter than the reference), then the merged mean in rank order.
+    // dᵀP⁻¹d ≥ dx²/Pxx for any d (Cauchy–Schwarz), so a member has |dx| ≤ √(U·Pxx), and
+    // |dx| ≤ gate_distance; widened by 0.1 % against rounding in P⁻¹.
+    const double window =
+        std::min(config_.gate_distance, std::sqrt(config_.merge_threshold * ref.P(0, 0))) * 1.001 + 1e-9;
     std::size_t members = 0;
-    for (std::size_t b = a + 1; b < m; ++b) {
-      const std::uint32_t j = order_[b];
+    const auto lo = std::lower_bound(by_x_.begin(), by_x_end, std::pair{ref.m.x() - window, std::uint32_t{0}});
+    for (auto it = lo; it != by_x_end && it->first <= ref.m.x() + window; ++it) {
+      if (it->second <= a) continue;
+      const std::uint32_t j = order_[it->second];
       if (used_[j]) continue;
       if (work_[j].mode != ref.mode) continue;  // the modes stay apart: each is one hypothesis of the motion
       const Vector4 d = work_[j].m - ref.m;
       if (d.head<2>().squaredNorm() > gd2) continue;
       if (d.dot(Pinv * d) > config_.merge_threshold) continue;
-      used_[j] = 2;  // member of this merge (set to 1 below)
-      W += work_[j].w;
-      wm += work_[j].w * work_[j].m;
-      ++members;
+      used_[j] = 1;
+      members_[members++] = it->second;
+    }
+    std::sort(members_.begin(), members_.begin() + static_cast<std::ptrdiff_t>(members));
+    double W = ref.w;
+    Vector4 wm = ref.w * ref.m;
+    for (std::size_t k = 0; k < members; ++k) {
+      const PhdComponent& c = work_[order_[members_[k]]];
+      W += c.w;
+      wm += c.w * c.m;
     }
     PhdComponent& o = comps_[out++];
     o.label = ref.label;
@@ -342,12 +359,10 @@ void GmPhdFilter::prune_merge_cap(std::size_t n) {
       o.m = wm / W;
       const Vector4 dr = o.m - ref.m;
       Matrix4 P = ref.w * (ref.P + dr * dr.transpose());
-      for (std::size_t b = a + 1; b < m; ++b) {
-        const std::uint32_t j = order_[b];
-        if (used_[j] != 2) continue;
-        used_[j] = 1;
-        const Vector4 d = o.m - work_[j].m;
-        P += work_[j].w * (work_[j].P + d * d.transpose());
+      for (std::size_t k = 0; k < members; ++k) {
+        const PhdComponent& c = work_[order_[members_[k]]];
+        const Vector4 d = o.m - c.m;
+        P += c.w * (c.P + d * d.transpose());
       }
       o.P = P / W;
       stats_.merged += members;

@@ -42,6 +42,7 @@
 // not allocate.
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "carenav/core/validation.hpp"
@@ -149,6 +150,8 @@ class GmPhdFilter {
   std::vector<PhdComponent> births_;
   std::vector<std::uint32_t> order_;
   std::vector<std::uint8_t> used_;
+  std::vector<std::pair<double, std::uint32_t>> by_x_;  ///< (x, weight rank) of the merge candidates, by x
+  std::vector<std::uint32_t> members_;                  ///< weight ranks of one merge's members
   std::vector<PersonTrack> tracks_;
   std::size_t track_count_ = 0;
   std::vector<std::uint32_t> prev_labels_;  ///< labels of the last extraction, ascending
