@@ -45,6 +45,8 @@ people:
   walkers: []
 
 estimation:
+  people_tracker:          # the standing mode, as in sim.yaml (README, Configuration: phd.stop_rate)
+    phd: {stop_rate: 0.2, start_rate: 0.5, max_components: 512}
   odometry: {alpha_trans: 0.005, alpha_rot: 0.01}
   costmap: {size_x: 8.0, size_y: 8.0, resolution: 0.05, inflation_radius: 0.6}
 

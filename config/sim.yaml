@@ -51,7 +51,12 @@ people:
 estimation:
   odometry: {alpha_trans: 0.005, alpha_rot: 0.01}
   costmap: {size_x: 8.0, size_y: 8.0, resolution: 0.05, inflation_radius: 0.6}
-  # people_tracker:        # the laser people tracker (perception.mode: pipeline); the defaults:
+  people_tracker:          # the laser people tracker (perception.mode: pipeline)
+    # The standing mode (README, Configuration: phd.stop_rate; default off): people who stand still get a
+    # velocity uncertainty of their own, not the walking filter's ~0.4 m/s, so the planner freezes less.
+    # A person then takes about six components, so the cap is doubled (85 people before it bites).
+    phd: {stop_rate: 0.2, start_rate: 0.5, max_components: 512}
+  # the other keys' defaults:
   #   mode: phd_legs_clusters   # legs give births, clusters update a GM-PHD | phd_legs | nn_kalman (baselines)
   #   detection_range: 10.0     # m; person_radius: 0.25 (each track's disc for the planner)
   #   legs: {jump_distance: 0.10, leg_width_min: 0.04, leg_width_max: 0.20, legs_gap_max: 0.50, max_range: 10.0}

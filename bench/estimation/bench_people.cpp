@@ -92,6 +92,7 @@ void run(benchmark::State& state, TrackerMode mode, bool with_map, bool standing
   if (standing) {  // the controller's configuration (config/sim.yaml): two motion modes per person
     cfg.phd.stop_rate = 0.2;
     cfg.phd.start_rate = 0.5;
+    cfg.phd.max_components = 512;  // about six components per person
   }
   PeopleTracker tracker(cfg);
   if (with_map) tracker.set_map(seq.map);
