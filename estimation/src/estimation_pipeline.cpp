@@ -84,6 +84,7 @@ void EstimationPipeline::publish_tracks(std::span<const people::PersonTrack> tra
     e.cov = t.cov;
     e.radius = config_.people_tracker.person_radius;
     e.weight = t.weight;
+    e.p_standing = t.p_standing;
   }
   people_stamp_ = stamp;
   have_people_ = true;

@@ -353,6 +353,26 @@ TEST(EstimationPipeline, PeopleTrackerTracksFillTheSnapshot) {
   EXPECT_EQ(snap.people_stamp, from_seconds(1.975)) << "the last scan's time";
 }
 
+// With the tracker's standing mode, a person standing still reaches the planner
+// with its standing share; without it the share is 0.
+TEST(EstimationPipeline, TheStandingShareReachesTheSnapshot) {
+  for (const bool standing : {false, true}) {
+    EstimationConfig c = tracking_config(64);
+    if (standing) c.people_tracker.phd.stop_rate = 0.2;
+    EstimationPipeline p(c);
+    WorldSnapshot snap = p.make_snapshot_prototype();
+    p.set_initial_pose({});
+    for (int k = 0; k < 80; ++k) ASSERT_TRUE(p.on_scan(people_scan({{3.0, 0.5}}, from_seconds(1.0 + 0.025 * k))));
+    p.snapshot(snap);
+    ASSERT_EQ(snap.people.size(), 1u) << standing;
+    if (standing) {
+      EXPECT_GT(snap.people[0].p_standing, 0.5);
+    } else {
+      EXPECT_EQ(snap.people[0].p_standing, 0.0);
+    }
+  }
+}
+
 TEST(EstimationPipeline, MoreTracksThanMaxPeopleKeepsTheNearest) {
   EstimationPipeline p(tracking_config(2));
   WorldSnapshot snap = p.make_snapshot_prototype();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
@@ -145,6 +146,19 @@ std::string pose_in_frame(TimeNs stamp, std::string_view frame_id, const Pose2& 
   return dump(j);
 }
 
+namespace {
+// The track's label, and with the tracker's standing mode its standing share ("7 standing 0.79").
+std::string person_label(const PersonEstimate& p) {
+  std::string s = std::to_string(p.id);
+  if (p.p_standing > 0.0 && std::isfinite(p.p_standing)) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, " standing %.2f", std::min(1.0, p.p_standing));
+    s += buf;
+  }
+  return s;
+}
+}  // namespace
+
 std::string people_scene(TimeNs stamp, std::string_view frame_id, std::span<const PersonEstimate> people,
                          const PeopleStyle& style) {
   json entities = json::array();
@@ -161,7 +175,7 @@ std::string people_scene(TimeNs stamp, std::string_view frame_id, std::span<cons
                           {"font_size", 14.0},
                           {"scale_invariant", true},
                           {"color", color_json(style.label)},
-                          {"text", std::to_string(p.id)}});
+                          {"text", person_label(p)}});
     entities.push_back(std::move(e));
   }
   const json j = {{"deletions", delete_all(stamp)}, {"entities", std::move(entities)}};

@@ -139,6 +139,8 @@ TEST(FoxgloveMessages, PeopleScene) {
   const json& e = j["entities"][0];
   EXPECT_EQ(e["id"], "person/7");
   EXPECT_EQ(e["texts"][0]["text"], "7");
+  people[1].p_standing = 0.786;  // the tracker's standing mode
+  EXPECT_EQ(json::parse(people_scene(10, "map", people))["entities"][1]["texts"][0]["text"], "9 standing 0.79");
   ASSERT_EQ(e["cylinders"].size(), 2u);
   const json& ellipse = e["cylinders"][1];
   EXPECT_NEAR(ellipse["size"]["x"].get<double>(), 2 * 2 * 0.3, 1e-9);  // 2-sigma half axes, diameter

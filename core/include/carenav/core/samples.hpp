@@ -62,6 +62,7 @@ struct PersonEstimate {
   Eigen::Matrix4d cov = Eigen::Matrix4d::Identity() * 1e-4;  ///< [x, y, vx, vy]
   double radius = 0.3;  ///< m
   double weight = 1.0;  ///< existence weight in [0, 1] (a track's PHD mass; 1 for the oracle)
+  double p_standing = 0.0;  ///< the track's standing share (the tracker's standing mode; else 0)
 };
 
 }  // namespace carenav
