@@ -60,11 +60,11 @@ void PhdConfig::validate(Validator& v) const {
 }
 
 GmPhdFilter::GmPhdFilter(const PhdConfig& config) : config_(validated(config)) {
-  modes_ = config_.stop_rate > 0.0 ? 2 : 1;
+  modes_ = modes(config_);
   const auto J = static_cast<std::size_t>(config_.max_components);
   const auto B = static_cast<std::size_t>(config_.max_births);
   const auto work = J * modes_ * (1 + static_cast<std::size_t>(config_.max_pairs_per_component)) + B;
-  comps_.resize(J * modes_);
+  comps_.resize(predicted_capacity(config_));
   work_.resize(work);
   work_meas_.resize(work);
   meas_sum_.resize(static_cast<std::size_t>(config_.max_measurements));
@@ -131,7 +131,9 @@ void GmPhdFilter::predict(double dt) {
     return;
   }
   // Jump-Markov prediction: each component stays in its mode (comps_[i]) and
-  // switches (comps_[n + i]), each then moves under its new mode's dynamics.
+  // switches (comps_[n + i]), each then moves under its new mode's dynamics. A
+  // second prediction without an update between finds no room for the copies
+  // (the mixture already holds both modes): it only moves the components.
   const Matrix4 Qs = cv_process_noise(dt, config_.standing_process_noise);
   const double a = std::exp(-dt / config_.standing_decay_time);
   Matrix4 Fs = Matrix4::Identity();  // v' = a v, p' = p + τ(1 − a) v: the integral of the decaying velocity
@@ -148,6 +150,13 @@ void GmPhdFilter::predict(double dt) {
     }
   };
   const std::size_t n = count_;
+  if (2 * n > comps_.size()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      comps_[i].w *= ps;
+      move(comps_[i]);
+    }
+    return;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     PhdComponent& stay = comps_[i];
     PhdComponent& change = comps_[n + i];

@@ -302,6 +302,27 @@ TEST(GmPhdStanding, PredictionSplitsEveryComponentIntoBothModes) {
   EXPECT_EQ(GmPhdFilter::predicted_capacity(c), 2u * static_cast<std::size_t>(c.max_components));
 }
 
+// Two predictions without an update between: the second finds the storage full
+// of both modes' copies and only moves them (no overflow, no third copy).
+TEST(GmPhdStanding, ASecondPredictionWithoutAnUpdateOnlyMoves) {
+  PhdConfig c = standing_config();
+  c.max_components = 2;
+  GmPhdFilter f(c);
+  Vector4 m;
+  m << 0.0, 0.0, 1.0, 0.0;
+  ASSERT_TRUE(f.add_component(0.9, m, Matrix4::Identity() * 0.01));
+  ASSERT_TRUE(f.add_component(0.8, m + Vector4(3.0, 0.0, 0.0, 0.0), Matrix4::Identity() * 0.01));
+  f.predict(0.1);
+  ASSERT_EQ(f.components().size(), 4u);
+  const double w0 = f.components()[0].w;
+  f.predict(0.1);
+  ASSERT_EQ(f.components().size(), 4u);
+  EXPECT_NEAR(f.components()[0].w, w0 * c.p_survival, 1e-12);
+  EXPECT_NEAR(f.components()[0].m.x(), 0.2, 1e-12);  // walking at 1 m/s for 0.2 s
+  f.update({}, {});
+  EXPECT_LE(f.components().size(), 2u);
+}
+
 // The reason for the mode: a person standing still gets a velocity uncertainty
 // a fraction of the walking-only filter's, and the track says it is standing.
 TEST(GmPhdStanding, AStandingPersonsVelocityIsCertain) {

@@ -128,8 +128,10 @@ class GmPhdFilter {
   /// Most components a prediction can leave (max_components × the number of modes):
   /// the size of a per-component buffer such as update()'s p_detect.
   static std::size_t predicted_capacity(const PhdConfig& c) {
-    return static_cast<std::size_t>(c.max_components) * (c.stop_rate > 0.0 ? 2 : 1);
+    return static_cast<std::size_t>(c.max_components) * modes(c);
   }
+  /// Motion modes: 2 with the standing mode (stop_rate > 0), else 1.
+  static std::size_t modes(const PhdConfig& c) { return c.stop_rate > 0.0 ? 2 : 1; }
   std::span<const PhdComponent> components() const { return {comps_.data(), count_}; }
   std::span<const PersonTrack> tracks() const { return {tracks_.data(), track_count_}; }
   const PhdStats& stats() const { return stats_; }
